@@ -1,0 +1,4 @@
+file(GLOB TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(t ${TESTS})
+  vio_add_gtest(${t} LIBS vio_io)
+endforeach()

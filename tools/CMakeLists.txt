@@ -1,0 +1,2 @@
+# Everything that touches files, flags and plots lives under tools/.
+add_subdirectory(io)

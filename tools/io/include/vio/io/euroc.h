@@ -1,0 +1,122 @@
+#pragma once
+// EuRoC ASL dataset layout: <root>/mav0/{cam0,cam1,...,imu0,state_groundtruth_estimate0}.
+// `root` may be the folder holding mav0/ or mav0/ itself.
+//
+// Reading never holds images in memory: the dataset lists image stamps and paths; images are
+// decoded by the consumer when it needs them. Bad input yields a Status naming file, line and field.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "vio/core/calibration.h"
+#include "vio/core/status.h"
+#include "vio/core/time.h"
+
+namespace vio::io {
+
+struct ImuRecord {
+  TimestampNs t_ns = 0;
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();   ///< rad/s, in b
+  Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< m/s^2, in b
+};
+
+struct ImageRecord {
+  int camera = 0;
+  TimestampNs t_ns = 0;  ///< Camera-clock stamp as written in data.csv.
+  std::string path;      ///< Absolute or root-relative path to the PNG.
+};
+
+/// A row of state_groundtruth_estimate0/data.csv (EuRoC columns) or of a TUM file (pose only).
+struct GroundTruthRecord {
+  TimestampNs t_ns = 0;
+  Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
+  bool has_velocity_and_biases = false;
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+};
+
+/// How readers treat malformed rows. kStrict fails on the first; kLenient skips and counts them.
+enum class ReadMode { kStrict, kLenient };
+
+/// What a lenient read skipped; every entry is "file:line: field: reason".
+struct ReadReport {
+  int rows_read = 0;
+  int rows_skipped = 0;
+  std::vector<std::string> problems;
+};
+
+StatusOr<std::vector<ImuRecord>> ReadImuCsv(const std::string& path, ReadMode mode = ReadMode::kStrict,
+                                            ReadReport* report = nullptr);
+/// Image list of one camera; `check_files` drops (and reports) rows whose PNG is missing.
+StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, const std::string& image_dir,
+                                                int camera, ReadMode mode = ReadMode::kStrict,
+                                                ReadReport* report = nullptr, bool check_files = true);
+StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& path,
+                                                            ReadMode mode = ReadMode::kStrict,
+                                                            ReadReport* report = nullptr);
+
+/// Camera and IMU sensor.yaml files (tolerates OpenCV's leading "%YAML:1.0" line).
+StatusOr<CameraCalibration> ReadCameraSensorYaml(const std::string& path);
+StatusOr<ImuCalibration> ReadImuSensorYaml(const std::string& path);
+
+struct EurocOpenOptions {
+  ReadMode mode = ReadMode::kStrict;
+  /// Cameras to open; empty means every cam<i> folder present.
+  std::vector<int> cameras;
+};
+
+/// One measurement of the merged stream, in order of stamps (IMU before images on ties).
+using Measurement = std::variant<ImuRecord, ImageRecord>;
+
+class EurocDataset {
+ public:
+  static StatusOr<EurocDataset> Open(const std::string& root, const EurocOpenOptions& options = {});
+
+  const std::string& mav0_dir() const { return mav0_dir_; }
+  const RigCalibration& calibration() const { return calibration_; }
+  int num_cameras() const { return static_cast<int>(images_.size()); }
+  const std::vector<ImuRecord>& imu() const { return imu_; }
+  const std::vector<ImageRecord>& images(int camera) const { return images_.at(camera); }
+  /// Empty when the sequence has no state_groundtruth_estimate0/data.csv.
+  const std::vector<GroundTruthRecord>& groundtruth() const { return groundtruth_; }
+  /// Everything lenient reading skipped, across files.
+  const ReadReport& report() const { return report_; }
+
+  /// Merged, time-ordered stream over IMU and all cameras.
+  class Stream {
+   public:
+    explicit Stream(const EurocDataset& dataset);
+    std::optional<Measurement> Next();
+
+   private:
+    const EurocDataset* dataset_;
+    size_t imu_index_ = 0;
+    std::vector<size_t> image_index_;
+  };
+  Stream MakeStream() const { return Stream(*this); }
+
+ private:
+  std::string mav0_dir_;
+  RigCalibration calibration_;
+  std::vector<ImuRecord> imu_;
+  std::vector<std::vector<ImageRecord>> images_;
+  std::vector<GroundTruthRecord> groundtruth_;
+  ReadReport report_;
+};
+
+/// Writers used by the simulator and the time-shift tool (EuRoC headers and column order).
+Status WriteImuCsv(const std::string& path, const std::vector<ImuRecord>& imu);
+Status WriteImageCsv(const std::string& path, const std::vector<ImageRecord>& images);
+Status WriteGroundTruthCsv(const std::string& path, const std::vector<GroundTruthRecord>& groundtruth);
+Status WriteCameraSensorYaml(const std::string& path, const CameraCalibration& camera);
+Status WriteImuSensorYaml(const std::string& path, const ImuCalibration& imu);
+
+}  // namespace vio::io

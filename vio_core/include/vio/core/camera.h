@@ -1,0 +1,70 @@
+#pragma once
+// Camera projection models. Camera frame `c`: z forward, x right, y down; pixels (u, v) with the
+// origin at the centre of the top-left pixel (OpenCV's convention).
+//
+// Parameter vectors (intrinsics + distortion), in this order:
+//   kPinholeRadtan  (EuRoC "pinhole" + "radial-tangential"): fx fy cx cy k1 k2 p1 p2
+//   kKannalaBrandt  (Kalibr "pinhole" + "equidistant"):      fx fy cx cy k1 k2 k3 k4
+
+#include <memory>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "vio/core/status.h"
+
+namespace vio {
+
+enum class CameraModelType { kPinholeRadtan, kKannalaBrandt };
+
+/// "pinhole-radtan" / "kannala-brandt" (as written in configs).
+std::string ToString(CameraModelType type);
+StatusOr<CameraModelType> CameraModelTypeFromString(const std::string& name);
+
+class CameraModel {
+ public:
+  using Jacobian2x3 = Eigen::Matrix<double, 2, 3>;
+  using Jacobian2xN = Eigen::Matrix<double, 2, Eigen::Dynamic>;
+
+  virtual ~CameraModel() = default;
+
+  /// Checks sizes and values (positive focal lengths, image size, finite numbers).
+  static StatusOr<std::unique_ptr<CameraModel>> Create(CameraModelType type, int width, int height,
+                                                       const Eigen::VectorXd& params);
+
+  virtual CameraModelType type() const = 0;
+  virtual std::unique_ptr<CameraModel> Clone() const = 0;
+  int width() const { return width_; }
+  int height() const { return height_; }
+  const Eigen::VectorXd& params() const { return params_; }
+  int num_params() const { return static_cast<int>(params_.size()); }
+  /// Replaces intrinsics (online calibration); same size required.
+  void set_params(const Eigen::VectorXd& params);
+
+  /// Projects a point in the camera frame to pixels. Returns false when the point is behind the
+  /// camera or outside the model's valid domain. Jacobians are optional.
+  virtual bool Project(const Eigen::Vector3d& p_c, Eigen::Vector2d* uv, Jacobian2x3* d_uv_d_point = nullptr,
+                       Jacobian2xN* d_uv_d_params = nullptr) const = 0;
+
+  /// Back-projects a pixel to a unit-norm bearing in the camera frame (iterative inverse of the
+  /// distortion). Returns false when the inversion does not converge.
+  virtual bool Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing) const = 0;
+
+  /// Undistorted normalized image coordinates (x/z, y/z) of a pixel; false when z <= 0 or failed.
+  bool PixelToNormalized(const Eigen::Vector2d& uv, Eigen::Vector2d* xy) const;
+
+  bool InImage(const Eigen::Vector2d& uv, double border = 0.0) const {
+    return uv.x() >= border && uv.y() >= border && uv.x() <= width_ - 1 - border &&
+           uv.y() <= height_ - 1 - border;
+  }
+
+ protected:
+  CameraModel(int width, int height, Eigen::VectorXd params)
+      : width_(width), height_(height), params_(std::move(params)) {}
+
+  int width_;
+  int height_;
+  Eigen::VectorXd params_;
+};
+
+}  // namespace vio

@@ -1,0 +1,102 @@
+#pragma once
+// On-manifold IMU preintegration (Forster et al., TRO 2017) between two arbitrary times.
+//
+// Between IMU times t_i and t_j the preintegrated deltas are expressed in the body frame at t_i:
+//   R_i^T R_j                             = dR
+//   R_i^T (v_j - v_i - g dt)              = dv
+//   R_i^T (p_j - p_i - v_i dt - g dt^2/2) = dp
+// Midpoint integration; the samples bracketing t_i and t_j are linearly interpolated.
+//
+// Error-state order of the 15x15 covariance and of all Jacobians:
+//   [ dtheta (0-2), dv (3-5), dp (6-8), dbg (9-11), dba (12-14) ].
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "vio/core/imu.h"
+#include "vio/core/status.h"
+
+namespace vio {
+
+using Matrix15d = Eigen::Matrix<double, 15, 15>;
+
+/// A navigation state of the body in world: used for prediction and residuals.
+struct NavState {
+  Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();
+};
+
+class ImuPreintegration {
+ public:
+  /// Integrates `samples` (IMU time, strictly increasing) over [t_begin, t_end] with the
+  /// bias linearization point (bg, ba). The samples must cover [t_begin, t_end].
+  static StatusOr<ImuPreintegration> Create(const std::vector<ImuSample>& samples, double t_begin,
+                                            double t_end, const ImuNoise& noise,
+                                            const Eigen::Vector3d& bg, const Eigen::Vector3d& ba);
+
+  double t_begin() const { return t_begin_; }
+  double t_end() const { return t_end_; }
+  double dt() const { return t_end_ - t_begin_; }
+
+  const Eigen::Quaterniond& delta_q() const { return delta_q_; }
+  const Eigen::Vector3d& delta_v() const { return delta_v_; }
+  const Eigen::Vector3d& delta_p() const { return delta_p_; }
+  const Matrix15d& covariance() const { return covariance_; }
+  /// d(delta)/d(bias) blocks, rows [dtheta, dv, dp], at the linearization biases.
+  const Eigen::Matrix3d& dR_dbg() const { return dR_dbg_; }
+  const Eigen::Matrix3d& dv_dbg() const { return dv_dbg_; }
+  const Eigen::Matrix3d& dv_dba() const { return dv_dba_; }
+  const Eigen::Matrix3d& dp_dbg() const { return dp_dbg_; }
+  const Eigen::Matrix3d& dp_dba() const { return dp_dba_; }
+  const Eigen::Vector3d& linearization_bg() const { return bg_; }
+  const Eigen::Vector3d& linearization_ba() const { return ba_; }
+
+  /// Deltas corrected to first order for biases (bg, ba).
+  Eigen::Quaterniond CorrectedDeltaQ(const Eigen::Vector3d& bg) const;
+  Eigen::Vector3d CorrectedDeltaV(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba) const;
+  Eigen::Vector3d CorrectedDeltaP(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba) const;
+
+  /// Re-integrates from the stored samples with a new linearization point.
+  void Reintegrate(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba);
+  /// Re-integrates when the bias change exceeds the thresholds (first order is then too coarse).
+  /// Returns true when it re-integrated.
+  bool ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
+                           double gyro_threshold = 1e-2, double accel_threshold = 1e-1);
+
+  /// Appends the interval of `next` (which must start where this ends) by re-integration,
+  /// keeping this linearization point: used when a frame is dropped from a window.
+  Status Append(const ImuPreintegration& next);
+
+  /// State at t_end predicted from `state_i` at t_begin, biases (bg, ba), world gravity g_w.
+  NavState Predict(const NavState& state_i, const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
+                   const Eigen::Vector3d& g_w) const;
+
+  /// Samples used, boundary samples interpolated to t_begin and t_end.
+  const std::vector<ImuSample>& samples() const { return samples_; }
+  const ImuNoise& noise() const { return noise_; }
+
+ private:
+  ImuPreintegration() = default;
+  void Integrate();
+
+  double t_begin_ = 0.0;
+  double t_end_ = 0.0;
+  ImuNoise noise_;
+  std::vector<ImuSample> samples_;
+  Eigen::Vector3d bg_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ba_ = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond delta_q_ = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d delta_v_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d delta_p_ = Eigen::Vector3d::Zero();
+  Matrix15d covariance_ = Matrix15d::Zero();
+  Eigen::Matrix3d dR_dbg_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d dv_dbg_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d dv_dba_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d dp_dbg_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d dp_dba_ = Eigen::Matrix3d::Zero();
+};
+
+}  // namespace vio
