@@ -22,3 +22,7 @@ foreach(area ${TEST_AREAS})
     add_subdirectory(${area})
   endif()
 endforeach()
+
+add_test(NAME install_and_find_package
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_consumer_test.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_and_find_package PROPERTIES RUN_SERIAL TRUE)

@@ -1,2 +1,6 @@
 # Everything that touches files, flags and plots lives under tools/.
 add_subdirectory(io)
+add_subdirectory(eval)
+add_subdirectory(sim)
+add_subdirectory(track)
+add_subdirectory(timeshift)

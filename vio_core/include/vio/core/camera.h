@@ -42,12 +42,18 @@ class CameraModel {
   void set_params(const Eigen::VectorXd& params);
 
   /// Projects a point in the camera frame to pixels. Returns false when the point is behind the
-  /// camera or outside the model's valid domain. Jacobians are optional.
+  /// camera (z <= 0, for both models) or outside the model's valid domain: the radius (radtan) or
+  /// angle from the optical axis (Kannala-Brandt) up to which the distortion is monotonic.
+  /// Jacobians are optional; `d_uv_d_params` is resized to 2 x num_params(), columns in the
+  /// parameter order above.
   virtual bool Project(const Eigen::Vector3d& p_c, Eigen::Vector2d* uv, Jacobian2x3* d_uv_d_point = nullptr,
                        Jacobian2xN* d_uv_d_params = nullptr) const = 0;
 
   /// Back-projects a pixel to a unit-norm bearing in the camera frame (iterative inverse of the
-  /// distortion). Returns false when the inversion does not converge.
+  /// distortion, residual below 1e-10 on the normalized image plane). Returns false when the
+  /// inversion does not converge or the pixel lies outside the image of the valid domain (for
+  /// Kannala-Brandt this excludes pixels seen more than 90 degrees off the optical axis).
+  /// Pixels outside [0, width) x [0, height) are accepted if the model can invert them.
   virtual bool Unproject(const Eigen::Vector2d& uv, Eigen::Vector3d* bearing) const = 0;
 
   /// Undistorted normalized image coordinates (x/z, y/z) of a pixel; false when z <= 0 or failed.
@@ -61,6 +67,10 @@ class CameraModel {
  protected:
   CameraModel(int width, int height, Eigen::VectorXd params)
       : width_(width), height_(height), params_(std::move(params)) {}
+
+  /// Called by set_params after params_ changed, so that a model can refresh quantities derived
+  /// from its parameters (e.g. the bound of its monotonic distortion domain).
+  virtual void OnParamsChanged() {}
 
   int width_;
   int height_;

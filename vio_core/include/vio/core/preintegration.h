@@ -44,6 +44,9 @@ class ImuPreintegration {
   const Eigen::Quaterniond& delta_q() const { return delta_q_; }
   const Eigen::Vector3d& delta_v() const { return delta_v_; }
   const Eigen::Vector3d& delta_p() const { return delta_p_; }
+  /// Covariance of [Log(dR^T dR_true), dv_true - dv, dp_true - dp, bg(t_end) - bg(t_begin),
+  /// ba(t_end) - ba(t_begin)]: the signs of a residual "deltas implied by the states minus
+  /// preintegrated deltas" with bias residual b_j - b_i. Units rad, m/s, m, rad/s, m/s^2 (squared).
   const Matrix15d& covariance() const { return covariance_; }
   /// d(delta)/d(bias) blocks, rows [dtheta, dv, dp], at the linearization biases.
   const Eigen::Matrix3d& dR_dbg() const { return dR_dbg_; }

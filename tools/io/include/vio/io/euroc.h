@@ -15,6 +15,7 @@
 #include <Eigen/Geometry>
 
 #include "vio/core/calibration.h"
+#include "vio/core/imu.h"
 #include "vio/core/status.h"
 #include "vio/core/time.h"
 
@@ -26,13 +27,23 @@ struct ImuRecord {
   Eigen::Vector3d accel = Eigen::Vector3d::Zero();  ///< m/s^2, in b
 };
 
+/// The estimator's view of a record: time in seconds (IMU clock).
+inline ImuSample ToImuSample(const ImuRecord& record) {
+  ImuSample sample;
+  sample.t = NsToSeconds(record.t_ns);
+  sample.gyro = record.gyro;
+  sample.accel = record.accel;
+  return sample;
+}
+
 struct ImageRecord {
-  int camera = 0;
+  int camera = 0;        ///< Index into the dataset's cameras (see EurocOpenOptions::cameras).
   TimestampNs t_ns = 0;  ///< Camera-clock stamp as written in data.csv.
   std::string path;      ///< Absolute or root-relative path to the PNG.
 };
 
 /// A row of state_groundtruth_estimate0/data.csv (EuRoC columns) or of a TUM file (pose only).
+/// The pose is of the IMU body b in the ground-truth world w; q_w_b is stored normalized.
 struct GroundTruthRecord {
   TimestampNs t_ns = 0;
   Eigen::Vector3d p_w_b = Eigen::Vector3d::Zero();
@@ -46,16 +57,26 @@ struct GroundTruthRecord {
 /// How readers treat malformed rows. kStrict fails on the first; kLenient skips and counts them.
 enum class ReadMode { kStrict, kLenient };
 
-/// What a lenient read skipped; every entry is "file:line: field: reason".
+/// What a lenient read skipped; every entry is "file:line: field: reason". Readers add to the
+/// report they are given (so one report can cover several files). Besides skipped rows, `problems`
+/// also lists findings that did not drop data: IMU gaps longer than 2.5 median periods.
 struct ReadReport {
   int rows_read = 0;
   int rows_skipped = 0;
   std::vector<std::string> problems;
 };
 
+/// Column layouts (header lines start with '#'; blanks around fields and CRLF are accepted):
+///   imu0/data.csv:  t_ns, w_x, w_y, w_z [rad/s], a_x, a_y, a_z [m/s^2]   (7 columns)
+///   cam*/data.csv:  t_ns, filename                                       (2 columns)
+///   groundtruth:    t_ns, p xyz [m], q wxyz, v xyz [m/s], bg xyz [rad/s], ba xyz [m/s^2] (17), or
+///                   t_ns, p xyz, q wxyz (8; has_velocity_and_biases = false)
+/// Rows must have strictly increasing integer stamps and finite values; quaternions must have unit
+/// norm within 1e-3. Strict mode fails on the first bad row; lenient mode skips it (see ReadReport).
 StatusOr<std::vector<ImuRecord>> ReadImuCsv(const std::string& path, ReadMode mode = ReadMode::kStrict,
                                             ReadReport* report = nullptr);
-/// Image list of one camera; `check_files` drops (and reports) rows whose PNG is missing.
+/// Image list of one camera; record paths are `image_dir`/filename. `check_files` drops (and
+/// reports, in either mode) rows whose PNG is missing.
 StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, const std::string& image_dir,
                                                 int camera, ReadMode mode = ReadMode::kStrict,
                                                 ReadReport* report = nullptr, bool check_files = true);
@@ -63,13 +84,18 @@ StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& p
                                                             ReadMode mode = ReadMode::kStrict,
                                                             ReadReport* report = nullptr);
 
-/// Camera and IMU sensor.yaml files (tolerates OpenCV's leading "%YAML:1.0" line).
+/// Camera and IMU sensor.yaml files (tolerates OpenCV's leading "%YAML:1.0" line). Camera:
+/// camera_model "pinhole" with distortion_model "radial-tangential" (or "radtan") gives
+/// kPinholeRadtan, "equidistant" (or "equi") gives kKannalaBrandt; T_BS becomes T_b_c; the camera
+/// name is the folder holding the file; an optional `timeshift_cam_imu` (s, Kalibr's key, same sign
+/// as td) gives td. Unknown keys are errors.
 StatusOr<CameraCalibration> ReadCameraSensorYaml(const std::string& path);
 StatusOr<ImuCalibration> ReadImuSensorYaml(const std::string& path);
 
 struct EurocOpenOptions {
   ReadMode mode = ReadMode::kStrict;
-  /// Cameras to open; empty means every cam<i> folder present.
+  /// Cameras to open (cam<i> folder numbers); empty means every cam<i> folder present, in order.
+  /// Dataset camera k (images(k), calibration().cameras[k], ImageRecord::camera) is the k-th listed.
   std::vector<int> cameras;
 };
 
@@ -78,6 +104,10 @@ using Measurement = std::variant<ImuRecord, ImageRecord>;
 
 class EurocDataset {
  public:
+  /// Requires imu0/data.csv and cam<i>/{data.csv,sensor.yaml,data/}; ground truth
+  /// (state_groundtruth_estimate0/ or gt0/) is optional. Without imu0/sensor.yaml the default
+  /// ImuCalibration is used and the report says so. Missing PNGs are dropped and reported.
+  /// A non-identity imu0 T_BS is folded into the cameras' T_b_c so that b is the IMU frame.
   static StatusOr<EurocDataset> Open(const std::string& root, const EurocOpenOptions& options = {});
 
   const std::string& mav0_dir() const { return mav0_dir_; }
@@ -90,7 +120,8 @@ class EurocDataset {
   /// Everything lenient reading skipped, across files.
   const ReadReport& report() const { return report_; }
 
-  /// Merged, time-ordered stream over IMU and all cameras.
+  /// Merged, time-ordered stream over IMU and all cameras. It refers to the dataset, which must
+  /// outlive it and stay in place (not be moved).
   class Stream {
    public:
     explicit Stream(const EurocDataset& dataset);
@@ -112,7 +143,11 @@ class EurocDataset {
   ReadReport report_;
 };
 
-/// Writers used by the simulator and the time-shift tool (EuRoC headers and column order).
+/// Writers used by the simulator and the time-shift tool (EuRoC headers and column order; numbers
+/// in shortest exact form, so reading back gives identical values). Records must have strictly
+/// increasing stamps. WriteImageCsv writes the file name part of each path. WriteGroundTruthCsv
+/// writes 17 columns when any record has velocity and biases (zeros where a record has none), else 8.
+/// Sensor YAML files start with "%YAML:1.0" like EuRoC's.
 Status WriteImuCsv(const std::string& path, const std::vector<ImuRecord>& imu);
 Status WriteImageCsv(const std::string& path, const std::vector<ImageRecord>& images);
 Status WriteGroundTruthCsv(const std::string& path, const std::vector<GroundTruthRecord>& groundtruth);

@@ -33,7 +33,8 @@ class YamlReader {
   Status Get(const std::string& key, std::vector<double>* value) const;
   /// Fixed-size vector (e.g. 3 for a translation) or any size when `expected_size` < 0.
   Status Get(const std::string& key, Eigen::VectorXd* value, int expected_size = -1) const;
-  /// Row-major matrix written as a flat list or as an OpenCV/EuRoC {rows, cols, data} mapping.
+  /// Row-major matrix written as a flat list, as a list of rows (Kalibr's T_cam_imu) or as an
+  /// OpenCV/EuRoC {rows, cols, data} mapping. `rows` and `cols` must be > 0.
   Status GetMatrix(const std::string& key, int rows, int cols, Eigen::MatrixXd* value) const;
 
   /// Required variant: absent is an error.

@@ -1,0 +1,26 @@
+#pragma once
+// Keyframe support: how far features moved between two frames of the same camera.
+
+#include <optional>
+
+#include <Eigen/Geometry>
+
+#include "vio/frontend/feature_tracker.h"
+
+namespace vio {
+
+struct ParallaxResult {
+  int num_common = 0;           ///< Features present in both frames (matched by id).
+  /// Mean displacement on the normalized image plane (unitless; multiply by the focal length for
+  /// pixels, e.g. FeatureTracker::focal_length_px()). Zero when num_common == 0.
+  double mean_normalized = 0.0;
+};
+
+/// Mean parallax of the features common to `older` and `newer`. With `R_older_newer` (rotation of
+/// the newer camera frame in the older one: p_older = R_older_newer * p_newer), the older bearings
+/// are first rotated into the newer frame so that only translation-induced parallax remains.
+/// Features whose rotated bearing points behind the newer camera are skipped.
+ParallaxResult ComputeParallax(const TrackedFrame& older, const TrackedFrame& newer,
+                               const std::optional<Eigen::Quaterniond>& R_older_newer = std::nullopt);
+
+}  // namespace vio

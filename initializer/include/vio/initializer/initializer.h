@@ -1,0 +1,168 @@
+#pragma once
+// Staged bootstrap of a monocular VIO with online spatial-temporal calibration.
+//
+// Feed IMU samples (IMU clock) and tracked frames (camera clock, undistorted normalized feature
+// coordinates, e.g. FeatureTracker output or simulated observations) in any interleaving; each
+// call updates result(). The initializer is synchronous and single-threaded; it never blocks.
+//
+//   static start  -> while IMU variance and image parallax are both low: status
+//                    kStaticWaitingForMotion; the gyro bias and gravity direction are averaged and
+//                    become priors once motion starts.
+//   keyframes     -> a frame enters the window when it has enough parallax (or too few tracks,
+//                    or too long a gap); otherwise it is dropped. Beyond max_keyframes the oldest
+//                    keyframe leaves the window (two-way selection: newest or oldest).
+//   attempt       -> on every new keyframe once min_keyframes are in the window:
+//                    stage 0 SfM, stage 1 rotation/td/bg, stage 2 scale/gravity/translation,
+//                    stage 3 refinement with |g|, then uncertainty and stability checks.
+//
+// The result is final once status is kSucceeded or kFailed; Reset() starts over.
+
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "vio/core/imu.h"
+#include "vio/core/se3.h"
+#include "vio/core/status.h"
+#include "vio/frontend/feature_tracker.h"
+#include "vio/initializer/options.h"
+#include "vio/initializer/types.h"
+
+namespace vio {
+
+/// What the initializer knows about the sensors.
+struct InitializerSensors {
+  /// Mean focal length of the camera (pixels): converts the pixel thresholds of the options.
+  double focal_length_px = 460.0;
+  ImuNoise imu_noise;
+  /// T_b_c used by ExtrinsicMode::kKnown (fixed) and kInitialGuess (starting point).
+  Pose T_b_c;
+  /// Time offset (s) used by TimeOffsetMode::kFixed, or the starting guess when estimated.
+  double td = 0.0;
+
+  Status Validate() const;
+};
+
+enum class InitStatus { kWaitingForData, kStaticWaitingForMotion, kSucceeded, kFailed };
+/// "waiting_for_data" / "static_waiting_for_motion" / "succeeded" / "failed".
+std::string ToString(InitStatus status);
+
+/// Averages over a static period (IMU clock).
+struct StaticPrior {
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< Mean gyro (rad/s, in b).
+  Eigen::Vector3d bg_sigma = Eigen::Vector3d::Zero();  ///< Std of that mean (rad/s).
+  /// Unit gravity direction in b (opposite the mean specific force; ignores the accelerometer bias).
+  Eigen::Vector3d gravity_direction_b = Eigen::Vector3d(0.0, 0.0, -1.0);
+  double t_end = 0.0;       ///< IMU time of the last static sample (s).
+  double duration_s = 0.0;  ///< Length of the averaged period.
+  int num_samples = 0;
+};
+
+/// A keyframe's body state in the gravity-aligned world w at IMU time t_cam + td.
+struct KeyframeState {
+  double t_cam = 0.0;  ///< s, camera clock
+  Pose T_w_b;
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();  ///< m/s
+};
+
+struct InitEstimate {
+  Pose T_b_c;       ///< Camera in body (translation in metres).
+  double td = 0.0;  ///< s
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< rad/s
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();  ///< m/s^2
+  double scale = 0.0;                            ///< metres per SfM unit
+  Eigen::Vector3d g_c0 = Eigen::Vector3d::Zero();  ///< Gravity in the first keyframe's camera frame.
+  Eigen::Quaterniond q_w_c0 = Eigen::Quaterniond::Identity();  ///< c0 into the gravity-aligned world.
+  std::vector<KeyframeState> keyframes;
+  std::map<FeatureId, Eigen::Vector3d> points_w;  ///< Triangulated, metric, in w.
+
+  // Uncertainties (zero where a quantity was fixed).
+  Eigen::Matrix3d R_b_c_covariance = Eigen::Matrix3d::Zero();  ///< rad^2, R_b_c Exp(phi)
+  double td_variance = 0.0;                                    ///< s^2
+  Eigen::Matrix3d bg_covariance = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d p_b_c_covariance = Eigen::Matrix3d::Zero();  ///< m^2
+  double scale_relative_sigma = 0.0;
+  Eigen::Matrix2d gravity_covariance = Eigen::Matrix2d::Zero();  ///< rad^2, tilt perturbation
+  Eigen::Matrix3d ba_covariance = Eigen::Matrix3d::Zero();
+
+  // Diagnostics.
+  double rotation_excitation = 0.0;  ///< Yang & Shen's sigma_R^min2.
+  int td_compensations = 0;
+  double sfm_reprojection_rms_px = 0.0;
+  double gravity_magnitude_stage2 = 0.0;
+};
+
+struct InitResult {
+  InitStatus status = InitStatus::kWaitingForData;
+  /// Why the latest attempt did not succeed (kNone on success or before any attempt).
+  InitFailure reason = InitFailure::kNone;
+  /// Human-readable state, e.g. "static: waiting for motion" or the failed check.
+  std::string message;
+  /// Set on success.
+  std::optional<InitEstimate> estimate;
+  /// Set once a static period was seen.
+  std::optional<StaticPrior> static_prior;
+  /// Camera time from the first frame to the latest one (s).
+  double data_time_s = 0.0;
+  int num_keyframes = 0;
+  int attempts = 0;
+  StageTimes last_attempt_times;
+  double total_compute_ms = 0.0;  ///< All attempts.
+};
+
+class Initializer {
+ public:
+  static StatusOr<Initializer> Create(const InitializerOptions& options, const InitializerSensors& sensors);
+
+  /// IMU samples in strictly increasing time; a bad sample is rejected with a Status and ignored.
+  Status AddImu(const ImuSample& sample);
+  /// Frames in strictly increasing camera time; a bad frame is rejected with a Status and ignored.
+  Status AddFrame(const TrackedFrame& frame);
+
+  const InitResult& result() const { return result_; }
+  bool done() const { return result_.status == InitStatus::kSucceeded || result_.status == InitStatus::kFailed; }
+  /// Forgets all data (options and sensors kept).
+  void Reset();
+
+  const InitializerOptions& options() const { return options_; }
+
+ private:
+  Initializer(const InitializerOptions& options, const InitializerSensors& sensors)
+      : options_(options), sensors_(sensors) {}
+
+  struct Candidate {
+    InitEstimate estimate;
+    bool valid = false;
+  };
+
+  bool UpdateStatic(const TrackedFrame& frame);
+  bool IsKeyframe(const TrackedFrame& frame) const;
+  void Attempt();
+  bool AgreesWith(const InitEstimate& a, const InitEstimate& b) const;
+  void TrimImu();
+
+  InitializerOptions options_;
+  InitializerSensors sensors_;
+  InitResult result_;
+  std::vector<ImuSample> imu_;
+  std::vector<TrackedFrame> window_;
+  std::deque<TrackedFrame> recent_frames_;  ///< Frames within the static window.
+  std::optional<double> first_frame_t_;
+  std::optional<double> last_frame_t_;
+  // Running sums over the current static period.
+  Eigen::Vector3d static_gyro_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d static_gyro_sq_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d static_accel_sum_ = Eigen::Vector3d::Zero();
+  int static_count_ = 0;
+  double static_begin_ = 0.0;
+  double static_last_imu_t_ = -1e300;
+  std::optional<InitEstimate> previous_;
+  int agreeing_attempts_ = 0;
+};
+
+}  // namespace vio

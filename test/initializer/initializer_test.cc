@@ -1,0 +1,146 @@
+// The whole initializer (SfM included) on feature-level simulated data: Huang et al.'s protocol and
+// degenerate motions.
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sim_fixture.h"
+#include "test_util.h"
+#include "vio/initializer/initializer.h"
+
+namespace vio {
+namespace {
+
+using test::AngleDeg;
+using test::RotationErrorDeg;
+
+TrackedFrame ToTrackedFrame(const sim::SimulatedSequence& seq, const sim::FeatureFrame& frame,
+                            const CameraModel& camera, bool noisy) {
+  TrackedFrame out;
+  out.t = seq.ToSeconds(frame.t_ns);
+  for (const sim::FeatureObservation& o : frame.obs) {
+    FeatureObservation f;
+    f.id = o.landmark_id;
+    f.pixel = noisy ? o.uv_noisy : o.uv_ideal;
+    if (!camera.PixelToNormalized(f.pixel, &f.normalized)) continue;
+    out.features.push_back(f);
+  }
+  std::sort(out.features.begin(), out.features.end(),
+            [](const FeatureObservation& a, const FeatureObservation& b) { return a.id < b.id; });
+  return out;
+}
+
+struct RunOutcome {
+  InitResult result;
+  double t_start = 0.0;
+};
+
+// Feeds camera 0 and the IMU from `start_s` (camera clock) in time order until done or the end.
+RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, const InitializerOptions& options,
+                          bool noisy) {
+  const CameraCalibration& cam = seq.truth.cameras[0];
+  std::unique_ptr<CameraModel> camera = std::move(cam.MakeModel()).value();
+  InitializerSensors sensors;
+  sensors.focal_length_px = 0.5 * (cam.params[0] + cam.params[1]);
+  sensors.imu_noise = seq.truth.imu.noise;
+  StatusOr<Initializer> init = Initializer::Create(options, sensors);
+  CHECK(init.ok()) << init.status().message();
+  const std::vector<ImuSample> imu = seq.ImuSamples();
+  size_t next_imu = 0;
+  RunOutcome outcome;
+  outcome.t_start = start_s;
+  for (const sim::FeatureFrame* frame : seq.CameraFrames(0)) {
+    const double t = seq.ToSeconds(frame->t_ns);
+    if (t < start_s) continue;
+    // The IMU up to the frame's stamp: a real driver delivers both clocks as they come.
+    while (next_imu < imu.size() && imu[next_imu].t <= t) {
+      if (imu[next_imu].t >= start_s - 0.5) EXPECT_TRUE(init->AddImu(imu[next_imu]).ok());
+      ++next_imu;
+    }
+    EXPECT_TRUE(init->AddFrame(ToTrackedFrame(seq, *frame, *camera, noisy)).ok());
+    if (init->done()) break;
+  }
+  outcome.result = init->result();
+  return outcome;
+}
+
+struct PipelineCase {
+  double td;
+  uint64_t seed;
+};
+
+InitializerOptions TestOptions() {
+  InitializerOptions options;
+  options.convergence.max_data_time_s = 12.0;
+  return options;
+}
+
+class HuangProtocol : public ::testing::TestWithParam<PipelineCase> {};
+
+// Ideal feature positions: checks the chaining of the stages (keyframes, SfM gauge, compensation,
+// world alignment) without the SfM's noise sensitivity (see the noisy test below).
+TEST_P(HuangProtocol, InitializesWithCalibrationFromIdealTracks) {
+  const PipelineCase c = GetParam();
+  const sim::SimulatedSequence seq = test::HuangSequence(c.td, c.seed);
+  const RunOutcome run = RunInitializer(seq, 1.0, TestOptions(), false);
+  const InitResult& r = run.result;
+  ASSERT_EQ(r.status, InitStatus::kSucceeded) << ToString(r.reason) << ": " << r.message;
+  const InitEstimate& e = *r.estimate;
+  const CameraCalibration& cam = seq.truth.cameras[0];
+  const double rot_err = RotationErrorDeg(e.T_b_c.q(), cam.T_b_c.q());
+  const double td_err_ms = std::abs(e.td - cam.td) * 1e3;
+  const double trans_err = (e.T_b_c.p() - cam.T_b_c.p()).norm();
+  // Scale: metric keyframe distances against the truth.
+  const KeyframeState& first = e.keyframes.front();
+  const KeyframeState& last = e.keyframes.back();
+  const Eigen::Vector3d p0 = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b.p();
+  const Eigen::Vector3d p1 = seq.trajectory->Evaluate(last.t_cam + cam.td).T_w_b.p();
+  const double scale_err_pct = std::abs((last.T_w_b.p() - first.T_w_b.p()).norm() / (p1 - p0).norm() - 1.0) * 100.0;
+  // Gravity: the estimated world z against the true one, seen from the first body frame.
+  const Pose T_w_b0_true = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b;
+  const double grav_err = AngleDeg(first.T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ(),
+                                   T_w_b0_true.q().conjugate() * Eigen::Vector3d::UnitZ());
+  std::printf("td %+.3f seed %lu: %.2f s data, %d kf, %.1f ms (sfm %.1f, gyro %.1f, lin %.1f, ref %.1f): rot %.3f deg, "
+              "td %.3f ms, p %.4f m, scale %.2f %%, g %.3f deg, bg %.4f, ba %.4f\n",
+              c.td, static_cast<unsigned long>(c.seed), r.data_time_s, r.num_keyframes, r.last_attempt_times.total_ms,
+              r.last_attempt_times.sfm_ms, r.last_attempt_times.gyro_ms, r.last_attempt_times.linear_ms,
+              r.last_attempt_times.refine_ms, rot_err, td_err_ms, trans_err, scale_err_pct, grav_err,
+              (e.bg - seq.bg0).norm(), (e.ba - seq.ba0).norm());
+  EXPECT_LT(rot_err, 0.15);
+  EXPECT_LT(td_err_ms, 1.0);
+  EXPECT_LT(trans_err, 0.03);
+  EXPECT_LT(scale_err_pct, 1.0);
+  EXPECT_LT(grav_err, 0.5);
+  EXPECT_LT(r.data_time_s, 15.0);
+}
+
+// With 1 px feature noise on the planar floor the five-point/PnP chain can fall into the planar
+// (flipped) ambiguity; whatever happens, the initializer must not hand over a wrong answer.
+TEST(HuangProtocolNoisy, NeverHandsOverAWrongAnswer) {
+  const sim::SimulatedSequence seq = test::HuangSequence(0.05, 21);
+  InitializerOptions options = TestOptions();
+  options.convergence.max_data_time_s = 6.0;
+  const RunOutcome run = RunInitializer(seq, 1.0, options, true);
+  const InitResult& r = run.result;
+  std::printf("noisy: %s / %s: %s\n", ToString(r.status).c_str(), ToString(r.reason).c_str(), r.message.c_str());
+  if (r.status == InitStatus::kSucceeded) {
+    const CameraCalibration& cam = seq.truth.cameras[0];
+    EXPECT_LT(RotationErrorDeg(r.estimate->T_b_c.q(), cam.T_b_c.q()), 2.0);
+    EXPECT_LT(std::abs(r.estimate->td - cam.td), 5e-3);
+    EXPECT_LT((r.estimate->T_b_c.p() - cam.T_b_c.p()).norm(), 0.05);
+  } else {
+    EXPECT_NE(r.reason, InitFailure::kNone);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocol,
+                         ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}));
+
+}  // namespace
+}  // namespace vio

@@ -1,0 +1,62 @@
+#include "vio/io/options_frontend.h"
+
+#include <string>
+#include <vector>
+
+namespace vio::io {
+namespace {
+
+/// One table drives reading and writing so the two cannot drift apart.
+template <typename Visitor>
+void VisitFields(FrontendOptions* o, Visitor&& visit) {
+  visit("max_features", &o->max_features);
+  visit("min_distance_px", &o->min_distance_px);
+  visit("grid_cols", &o->grid_cols);
+  visit("grid_rows", &o->grid_rows);
+  visit("quality_level", &o->quality_level);
+  visit("corner_block_size", &o->corner_block_size);
+  visit("detection_level", &o->detection_level);
+  visit("border_px", &o->border_px);
+  visit("subpixel_refinement", &o->subpixel_refinement);
+  visit("pyramid_levels", &o->pyramid_levels);
+  visit("window_size_px", &o->window_size_px);
+  visit("max_iterations", &o->max_iterations);
+  visit("convergence_eps_px", &o->convergence_eps_px);
+  visit("fb_threshold_px", &o->fb_threshold_px);
+  visit("use_rotation_prediction", &o->use_rotation_prediction);
+  visit("ransac_enabled", &o->ransac_enabled);
+  visit("ransac_threshold_px", &o->ransac_threshold_px);
+  visit("ransac_confidence", &o->ransac_confidence);
+  visit("clahe_enabled", &o->clahe_enabled);
+  visit("clahe_clip_limit", &o->clahe_clip_limit);
+  visit("clahe_tiles", &o->clahe_tiles);
+  visit("max_frame_gap_s", &o->max_frame_gap_s);
+}
+
+}  // namespace
+
+Status ReadFrontendOptions(const YamlReader& reader, FrontendOptions* options) {
+  FrontendOptions result = *options;
+  std::vector<std::string> known;
+  Status status = Status::Ok();
+  VisitFields(&result, [&](const char* key, auto* field) {
+    known.push_back(key);
+    if (status.ok()) status = reader.Get(key, field);
+  });
+  if (!status.ok()) return status;
+  if (Status s = reader.CheckKnownKeys(known); !s.ok()) return s;
+  if (Status s = result.Validate(); !s.ok()) {
+    return Status::Error(reader.source() + ": " + reader.key_path() + ": " + s.message());
+  }
+  *options = result;
+  return Status::Ok();
+}
+
+YAML::Node FrontendOptionsToYaml(const FrontendOptions& options) {
+  FrontendOptions copy = options;
+  YAML::Node node(YAML::NodeType::Map);
+  VisitFields(&copy, [&](const char* key, auto* field) { node[key] = *field; });
+  return node;
+}
+
+}  // namespace vio::io
