@@ -39,19 +39,7 @@ bool ReprojectionFactorImuInterp::Evaluate(double const* const* parameters, doub
   if (jacobians == nullptr) return true;
 
   const Eigen::Matrix<double, 2, 3> d_point = sqrt_information_ * proj.d_point;
-  using Jacobian2x7 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
-  if (jacobians[0] != nullptr) {
-    Eigen::Map<Jacobian2x7>{jacobians[0]} = d_point * t.d_host_pose * PoseManifold::AmbientJacobian(parameters[0]);
-  }
-  if (jacobians[1] != nullptr) {
-    Eigen::Map<Jacobian2x7>{jacobians[1]} = d_point * t.d_target_pose * PoseManifold::AmbientJacobian(parameters[1]);
-  }
-  if (jacobians[2] != nullptr) {
-    Eigen::Map<Jacobian2x7>{jacobians[2]} = d_point * t.d_extrinsic * PoseManifold::AmbientJacobian(parameters[2]);
-  }
-  if (jacobians[3] != nullptr) {
-    Eigen::Map<Eigen::Vector2d>{jacobians[3]} = d_point * t.d_point_host * (-bearing_host / (rho * rho));
-  }
+  backend_internal::WriteGeometryJacobians(d_point, t, parameters, bearing_host, rho, jacobians);
   if (jacobians[4] != nullptr) {
     Eigen::Map<Eigen::Vector2d>{jacobians[4]} = d_point * t.d_shift;
   }

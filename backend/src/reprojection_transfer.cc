@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 
 #include "vio/backend/parameter_blocks.h"
+#include "vio/backend/pose_manifold.h"
 #include "vio/core/so3.h"
 
 namespace vio::backend_internal {
@@ -73,6 +74,24 @@ Projection Project(const Eigen::Vector3d& p_c) {
   out.d_point << inv_z, 0.0, -p_c.x() * inv_z * inv_z,  //
       0.0, inv_z, -p_c.y() * inv_z * inv_z;
   return out;
+}
+
+void WriteGeometryJacobians(const Eigen::Matrix<double, 2, 3>& d_residual_d_point, const Transfer& transfer,
+                            double const* const* parameters, const Eigen::Vector3d& bearing_host, double rho,
+                            double** jacobians) {
+  using Jacobian2x7 = Eigen::Matrix<double, 2, 7, Eigen::RowMajor>;
+  const Eigen::Matrix<double, 3, 6>* pose_jacobians[] = {&transfer.d_host_pose, &transfer.d_target_pose,
+                                                          &transfer.d_extrinsic};
+  for (int block = 0; block < 3; ++block) {
+    if (jacobians[block] != nullptr) {
+      Eigen::Map<Jacobian2x7>{jacobians[block]} =
+          d_residual_d_point * *pose_jacobians[block] * PoseManifold::AmbientJacobian(parameters[block]);
+    }
+  }
+  if (jacobians[3] != nullptr) {
+    Eigen::Map<Eigen::Vector2d>{jacobians[3]} =
+        d_residual_d_point * transfer.d_point_host * (-bearing_host / (rho * rho));
+  }
 }
 
 }  // namespace vio::backend_internal

@@ -38,4 +38,11 @@ struct Projection {
 };
 Projection Project(const Eigen::Vector3d& p_c);
 
+/// Ambient Jacobians of the blocks both reprojection factors share, [host pose, target pose,
+/// extrinsic, inverse depth] (parameter blocks 0-3), from the whitened d(residual)/d(p_c_target);
+/// `point_host` = bearing_host / rho. Null entries of `jacobians` are skipped.
+void WriteGeometryJacobians(const Eigen::Matrix<double, 2, 3>& d_residual_d_point, const Transfer& transfer,
+                            double const* const* parameters, const Eigen::Vector3d& bearing_host, double rho,
+                            double** jacobians);
+
 }  // namespace vio::backend_internal

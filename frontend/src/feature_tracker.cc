@@ -16,6 +16,14 @@ constexpr int kMinPointsForFundamental = 8;
 constexpr int kSobelAperture = 3;
 /// Half-size of the cornerSubPix window: 7x7 pixels, small enough not to slide onto a neighbour.
 constexpr int kSubpixelHalfWindow = 3;
+/// The affine refinement may move a KLT position by at most this (pixels): KLT is accurate to a
+/// fraction of a pixel per frame, so a larger correction means the reference patch no longer
+/// matches what KLT follows (occlusion, a wrong local minimum) and is not trusted.
+/// Iteration limits of that alignment: started from KLT and the previous shape it needs 2-4
+/// Gauss-Newton steps; the step threshold is on the patch centre (pixels).
+constexpr int kAffineMaxIterations = 10;
+constexpr double kAffineConvergenceEpsPx = 0.02;
+constexpr double kMaxAffineCorrectionPx = 0.5;
 
 std::string TimeText(double t) {
   std::ostringstream out;
@@ -95,6 +103,7 @@ void FeatureTracker::ClearTracks() {
   prev_pts_.clear();
   prev_normalized_.clear();
   is_new_.clear();
+  references_.clear();
 }
 
 void FeatureTracker::Reset() {
@@ -131,6 +140,7 @@ StatusOr<TrackedFrame> FeatureTracker::Process(double t, const cv::Mat& image,
 
   if (!pts_.empty()) {
     TrackPrevious(R_prev_curr, &frame.stats);
+    if (options_.affine_refinement) RefineWithReferences(*input);
     RejectWithRansac(&frame.stats);
     RemoveCrowded(&frame.stats);
   }
@@ -197,6 +207,40 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
   for (int& length : lengths_) ++length;
   std::fill(is_new_.begin(), is_new_.end(), 0);
   Compact();
+}
+
+void FeatureTracker::Reanchor(const cv::Mat& image, size_t i) {
+  Reference& r = references_[i];
+  r.warp.A.setIdentity();
+  r.warp.centre = ToEigen(pts_[i]);
+  r.patch.Build(image, r.warp.centre, options_.affine_half_window_px, options_.affine_patch_stride_px);
+}
+
+void FeatureTracker::RefineWithReferences(const cv::Mat& image) {
+  const AffineAlignmentOptions align{kAffineMaxIterations, kAffineConvergenceEpsPx};
+  for (size_t i = 0; i < pts_.size(); ++i) {
+    Reference& r = references_[i];
+    if (!r.patch.valid()) {
+      Reanchor(image, i);
+      continue;
+    }
+    // KLT gives the translation; the shape carries over from the previous frame.
+    AffineWarp warp{r.warp.A, ToEigen(pts_[i])};
+    const AffineAlignmentResult result = AlignAffine(r.patch, image, align, &warp);
+    Eigen::Vector2d refined_normalized;
+    const bool accepted = result.converged && result.residual_ratio <= options_.affine_max_residual &&
+                          (warp.centre - ToEigen(pts_[i])).norm() <= kMaxAffineCorrectionPx &&
+                          Trackable(ToCv(warp.centre)) &&
+                          camera_->PixelToNormalized(warp.centre, &refined_normalized);
+    if (!accepted) {
+      Reanchor(image, i);
+      continue;
+    }
+    pts_[i] = ToCv(warp.centre);
+    normalized_[i] = refined_normalized;
+    r.warp = warp;
+    if (AffineDistortion(warp) > options_.affine_max_distortion) Reanchor(image, i);
+  }
 }
 
 void FeatureTracker::RejectWithRansac(FrameStats* stats) {
@@ -344,6 +388,10 @@ int FeatureTracker::DetectNew(const cv::Mat& image, const cv::Mat& level_image) 
     prev_pts_.push_back(p);
     prev_normalized_.push_back(xy);
     is_new_.push_back(1);
+    if (options_.affine_refinement) {
+      references_.emplace_back();
+      Reanchor(image, pts_.size() - 1);
+    }
     ++added;
   }
   return added;
@@ -360,6 +408,7 @@ void FeatureTracker::Compact() {
     prev_pts_[j] = prev_pts_[i];
     prev_normalized_[j] = prev_normalized_[i];
     is_new_[j] = is_new_[i];
+    if (options_.affine_refinement && j != i) std::swap(references_[j], references_[i]);
     ++j;
   }
   pts_.resize(j);
@@ -369,6 +418,7 @@ void FeatureTracker::Compact() {
   prev_pts_.resize(j);
   prev_normalized_.resize(j);
   is_new_.resize(j);
+  if (options_.affine_refinement) references_.resize(j);
 }
 
 void FeatureTracker::FillOutput(double dt, TrackedFrame* frame) const {

@@ -37,6 +37,18 @@ Status FrontendOptions::Validate() const {
   if (!(fb_threshold_px > 0.0) || !std::isfinite(fb_threshold_px)) {
     return FieldError("fb_threshold_px", "must be finite and > 0");
   }
+  if (affine_half_window_px < 2 || affine_half_window_px > 32) {
+    return FieldError("affine_half_window_px", "must be in [2, 32]");
+  }
+  if (affine_patch_stride_px < 1 || affine_patch_stride_px > affine_half_window_px) {
+    return FieldError("affine_patch_stride_px", "must be in [1, affine_half_window_px]");
+  }
+  if (!(affine_max_distortion > 0.0) || !std::isfinite(affine_max_distortion)) {
+    return FieldError("affine_max_distortion", "must be finite and > 0");
+  }
+  if (!(affine_max_residual > 0.0) || !std::isfinite(affine_max_residual)) {
+    return FieldError("affine_max_residual", "must be finite and > 0");
+  }
   if (!(ransac_threshold_px > 0.0) || !std::isfinite(ransac_threshold_px)) {
     return FieldError("ransac_threshold_px", "must be finite and > 0");
   }

@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 #include <opencv2/calib3d.hpp>
@@ -17,7 +17,11 @@ namespace {
 constexpr int kRansacIterations = 1000;
 constexpr int kPnpRansacIterations = 100;
 // Incremental registration drifts with noisy tracks: bundle-adjust the posed part this often.
-constexpr int kRegistrationsPerBundleAdjustment = 3;
+constexpr int kRegistrationsPerBundleAdjustment = 6;
+// Those intermediate adjustments only keep the drift within PnP's reach; the final one converges.
+constexpr int kIntermediateIterations = 5;
+// Relative-pose hypotheses scoring at least this fraction of the best are checked on a third view.
+constexpr double kAmbiguousScoreRatio = 0.7;
 
 // Pose of c0 in a keyframe camera: p_c = R p_c0 + t.
 struct CameraFromC0 {
@@ -90,16 +94,18 @@ std::optional<Eigen::Vector3d> Triangulate(const std::vector<Observation>& obs,
     if (poses[o.keyframe]) used.push_back(&o);
   }
   if (used.size() < 2) return std::nullopt;
-  Eigen::MatrixXd A(2 * used.size(), 4);
-  for (size_t i = 0; i < used.size(); ++i) {
-    const CameraFromC0& pose = *poses[used[i]->keyframe];
+  // DLT through its 4x4 normal matrix: fixed-size, so cheap enough to run for every track.
+  Eigen::Matrix4d AtA = Eigen::Matrix4d::Zero();
+  for (const Observation* o : used) {
+    const CameraFromC0& pose = *poses[o->keyframe];
     Eigen::Matrix<double, 3, 4> P;
     P.leftCols<3>() = pose.q.toRotationMatrix();
     P.col(3) = pose.t;
-    A.row(2 * i) = used[i]->xy.x() * P.row(2) - P.row(0);
-    A.row(2 * i + 1) = used[i]->xy.y() * P.row(2) - P.row(1);
+    const Eigen::RowVector4d rx = o->xy.x() * P.row(2) - P.row(0);
+    const Eigen::RowVector4d ry = o->xy.y() * P.row(2) - P.row(1);
+    AtA += rx.transpose() * rx + ry.transpose() * ry;
   }
-  const Eigen::Vector4d X = Eigen::JacobiSVD<Eigen::MatrixXd>(A, Eigen::ComputeThinV).matrixV().col(3);
+  const Eigen::Vector4d X = Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d>(AtA).eigenvectors().col(0);
   if (std::abs(X(3)) < 1e-12) return std::nullopt;
   const Eigen::Vector3d p = X.head<3>() / X(3);
   double max_angle = 0.0;
@@ -120,10 +126,17 @@ std::optional<Eigen::Vector3d> Triangulate(const std::vector<Observation>& obs,
   return p;
 }
 
+// Tracks not triangulated yet; with `new_keyframe` >= 0 only those it sees (the others cannot have
+// gained a view).
 void TriangulateAll(const Tracks& tracks, const std::vector<std::optional<CameraFromC0>>& poses,
-                    double min_angle_rad, double max_error, std::map<FeatureId, Eigen::Vector3d>* points) {
+                    double min_angle_rad, double max_error, std::map<FeatureId, Eigen::Vector3d>* points,
+                    int new_keyframe = -1) {
   for (const auto& [id, obs] : tracks) {
     if (points->count(id) != 0) continue;
+    if (new_keyframe >= 0 &&
+        std::none_of(obs.begin(), obs.end(), [&](const Observation& o) { return o.keyframe == new_keyframe; })) {
+      continue;
+    }
     if (const std::optional<Eigen::Vector3d> p = Triangulate(obs, poses, min_angle_rad, max_error)) {
       (*points)[id] = *p;
     }
@@ -175,6 +188,107 @@ bool RegisterByPnp(const Tracks& tracks, const std::map<FeatureId, Eigen::Vector
   return true;
 }
 
+CameraFromC0 FromCv(const cv::Mat& R_cv, const cv::Mat& t_cv) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  cv::cv2eigen(R_cv, R);
+  cv::cv2eigen(t_cv, t);
+  return CameraFromC0{Eigen::Quaterniond(R).normalized(), t.normalized()};
+}
+
+// Two-view support of a relative pose: points in front of both cameras, seen under at least
+// `min_angle`, reprojecting within `max_error`, each scored by its margin (as ORB-SLAM's initialiser
+// scores its hypotheses) so that a better fit wins among hypotheses with the same support.
+double TwoViewScore(const PairMatches& m, const CameraFromC0& pose, double min_angle, double max_error) {
+  const std::vector<std::optional<CameraFromC0>> pair = {CameraFromC0(), pose};
+  double score = 0.0;
+  for (size_t i = 0; i < m.a.size(); ++i) {
+    const std::vector<Observation> obs = {{0, Eigen::Vector2d(m.a[i].x, m.a[i].y)},
+                                          {1, Eigen::Vector2d(m.b[i].x, m.b[i].y)}};
+    const std::optional<Eigen::Vector3d> p = Triangulate(obs, pair, min_angle, max_error);
+    if (!p) continue;
+    double sq = 0.0;
+    for (int v = 0; v < 2; ++v) sq += (pair[v]->Map(*p).hnormalized() - obs[v].xy).squaredNorm();
+    score += 2.0 * max_error * max_error - sq;
+  }
+  return score;
+}
+
+// Relative pose of keyframe k from the first: hypotheses from the essential matrix (general scenes)
+// and from the homography (a dominant plane such as the floor, where the essential matrix is
+// ill-conditioned and its decomposition can pick the mirrored solution). The two-view score keeps
+// the plausible ones; a third keyframe, registered by PnP on each hypothesis' points, decides
+// between the planar twins, which explain two views equally well.
+std::optional<CameraFromC0> RelativePose(const Tracks& tracks, const PairMatches& m, int k, int n, double threshold,
+                                         double max_error, double min_angle, const SfmOptions& options) {
+  const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
+  std::vector<CameraFromC0> hypotheses;
+  cv::Mat mask;
+  const cv::Mat E = cv::findEssentialMat(m.a, m.b, K, cv::RANSAC, options.ransac_confidence, threshold,
+                                         kRansacIterations, mask);
+  if (E.rows == 3 && E.cols == 3) {
+    cv::Mat R1, R2, t;
+    cv::decomposeEssentialMat(E, R1, R2, t);
+    for (const cv::Mat& R : {R1, R2}) {
+      hypotheses.push_back(FromCv(R, t));
+      hypotheses.push_back(FromCv(R, -t));
+    }
+  }
+  const cv::Mat H = cv::findHomography(m.a, m.b, cv::RANSAC, threshold, cv::noArray(), kRansacIterations,
+                                       options.ransac_confidence);
+  if (!H.empty()) {
+    std::vector<cv::Mat> Rs, ts, normals;
+    cv::decomposeHomographyMat(H, K, Rs, ts, normals);
+    for (size_t i = 0; i < Rs.size(); ++i) {
+      if (cv::norm(ts[i]) > 1e-9) hypotheses.push_back(FromCv(Rs[i], ts[i]));
+    }
+  }
+  std::vector<std::pair<double, int>> scored;
+  for (size_t i = 0; i < hypotheses.size(); ++i) {
+    scored.emplace_back(TwoViewScore(m, hypotheses[i], min_angle, max_error), static_cast<int>(i));
+  }
+  if (scored.empty()) return std::nullopt;
+  std::sort(scored.rbegin(), scored.rend());
+  const double best = scored.front().first;
+  const double min_support = options.min_common_features * max_error * max_error;
+  if (!(best > min_support)) return std::nullopt;
+  const int third = k + 1 < n ? std::min(n - 1, k + std::max(1, k / 2)) : k / 2;
+  if (third <= 0 || third == k) return hypotheses[scored.front().second];
+  int best_inliers = -1;
+  double best_third_error = 0.0;
+  std::optional<CameraFromC0> chosen;
+  for (const auto& [score, i] : scored) {
+    if (score < kAmbiguousScoreRatio * best) break;
+    std::vector<std::optional<CameraFromC0>> poses(n);
+    poses[0] = CameraFromC0();
+    poses[k] = hypotheses[i];
+    std::map<FeatureId, Eigen::Vector3d> points;
+    TriangulateAll(tracks, poses, min_angle, max_error, &points);
+    CameraFromC0 third_pose;
+    int inliers = 0;
+    double third_error = 0.0;
+    if (RegisterByPnp(tracks, points, third, hypotheses[i], max_error, options, &third_pose)) {
+      for (const auto& [id, p] : points) {
+        for (const Observation& o : tracks.at(id)) {
+          if (o.keyframe != third) continue;
+          const Eigen::Vector3d pc = third_pose.Map(p);
+          const double e = pc.z() > 0.0 ? (pc.hnormalized() - o.xy).norm() : 1e9;
+          if (e < max_error) {
+            ++inliers;
+            third_error += e * e;
+          }
+        }
+      }
+    }
+    if (inliers > best_inliers || (inliers == best_inliers && third_error < best_third_error)) {
+      best_inliers = inliers;
+      best_third_error = third_error;
+      chosen = hypotheses[i];
+    }
+  }
+  return chosen;
+}
+
 struct ReprojectionError {
   explicit ReprojectionError(const Eigen::Vector2d& xy) : xy_(xy) {}
   template <typename T>
@@ -190,6 +304,10 @@ struct ReprojectionError {
   Eigen::Vector2d xy_;
 };
 
+// First pose fixed. The scale gauge is left free (Levenberg-Marquardt's damping keeps it put and the
+// result is rescaled to a unit reference baseline afterwards): fixing it with a sphere manifold on
+// one translation breaks the uniform 3-dimensional tangent blocks that Ceres' specialised Schur
+// eliminator needs (about 35 % slower), and a stiff distance residual slows convergence.
 void BundleAdjust(const Tracks& tracks, std::vector<CameraFromC0>& poses, std::map<FeatureId, Eigen::Vector3d>& points,
                   double huber, int iterations) {
   ceres::Problem problem;
@@ -280,19 +398,10 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
   }
   for (const auto& [parallax, k] : candidates) {
     const PairMatches m = Matches(tracks, 0, k, focal_length_px);
-    cv::Mat mask;
-    const cv::Mat E = cv::findEssentialMat(m.a, m.b, cv::Mat::eye(3, 3, CV_64F), cv::RANSAC, options.ransac_confidence,
-                                           threshold, kRansacIterations, mask);
-    if (E.rows != 3 || E.cols != 3) continue;
-    cv::Mat R_cv, t_cv;
-    const int good = cv::recoverPose(E, m.a, m.b, cv::Mat::eye(3, 3, CV_64F), R_cv, t_cv, mask);
-    if (good < options.min_common_features) continue;
-    Eigen::Matrix3d R;
-    Eigen::Vector3d t;
-    cv::cv2eigen(R_cv, R);
-    cv::cv2eigen(t_cv, t);
+    const std::optional<CameraFromC0> relative = RelativePose(tracks, m, k, n, threshold, max_error, min_angle, options);
+    if (!relative) continue;
     poses[0] = CameraFromC0();
-    poses[k] = CameraFromC0{Eigen::Quaterniond(R).normalized(), t.normalized()};
+    poses[k] = *relative;
     std::map<FeatureId, Eigen::Vector3d> trial;
     TriangulateAll(tracks, poses, min_angle, max_error, &trial);
     if (static_cast<int>(trial.size()) < options.min_common_features) {
@@ -313,7 +422,8 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
     return fail(InitFailure::kSfmFailed, "no keyframe pair gave a five-point solution with enough triangulated points");
   }
   // Two-view bundle adjustment: PnP relies on these points.
-  BundleAdjustPosed(tracks, poses, result.points_c0, threshold, options.bundle_adjustment_iterations);
+  BundleAdjustPosed(tracks, poses, result.points_c0, threshold,
+                    options.bundle_adjustment_iterations);
 
   // Register the others, walking away from the reference pair.
   std::vector<int> order;
@@ -327,9 +437,10 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
       return fail(InitFailure::kSfmFailed, "PnP failed for keyframe " + std::to_string(k));
     }
     poses[k] = pose;
-    TriangulateAll(tracks, poses, min_angle, max_error, &result.points_c0);
+    TriangulateAll(tracks, poses, min_angle, max_error, &result.points_c0, k);
     if (++registered % kRegistrationsPerBundleAdjustment == 0) {
-      BundleAdjustPosed(tracks, poses, result.points_c0, threshold, options.bundle_adjustment_iterations);
+      BundleAdjustPosed(tracks, poses, result.points_c0, threshold,
+                        std::min(kIntermediateIterations, options.bundle_adjustment_iterations));
     }
   }
 

@@ -1,4 +1,4 @@
 file(GLOB TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 foreach(t ${TESTS})
-  vio_add_gtest(${t} LIBS backend vio_io vio_sim)
+  vio_add_gtest(${t} LIBS backend vio_options vio_sim)
 endforeach()

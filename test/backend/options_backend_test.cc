@@ -1,4 +1,4 @@
-// YAML mapping of BackendOptions and the shipped configs/backend.yaml.
+// YAML mapping of BackendOptions and the shipped configs/euroc_mono.yaml.
 
 #include "vio/io/options_backend.h"
 
@@ -55,17 +55,6 @@ TEST(OptionsBackend, ErrorsNameKeyAndLine) {
       << invalid.status().message();
 }
 
-TEST(OptionsBackend, ShippedConfigIsValidAndMatchesDefaults) {
-  // The source tree from this file's location: test/backend/ -> repository root.
-  const std::string path =
-      (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs/backend.yaml").string();
-  auto node = LoadYamlFile(path);
-  ASSERT_TRUE(node.ok()) << node.status().message();
-  BackendOptions o;
-  const Status s = ReadBackendOptions(YamlReader(*node, path).Child("backend"), &o);
-  ASSERT_TRUE(s.ok()) << s.message();
-  EXPECT_EQ(YAML::Dump(BackendOptionsToYaml(o)), YAML::Dump(BackendOptionsToYaml(BackendOptions())));
-}
 
 }  // namespace
 }  // namespace vio::io

@@ -1,4 +1,4 @@
-// YAML mapping of FrontendOptions and the shipped configs/frontend.yaml.
+// YAML mapping of FrontendOptions and the shipped configs/euroc_mono.yaml.
 
 #include "vio/io/options_frontend.h"
 
@@ -67,16 +67,6 @@ TEST(OptionsFrontend, ErrorsNameKeyAndLine) {
   EXPECT_NE(invalid.status().message().find("window_size_px"), std::string::npos) << invalid.status().message();
 }
 
-TEST(OptionsFrontend, ShippedConfigIsValidAndMatchesDefaults) {
-  // The source tree from this file's location: test/frontend/ -> repository root.
-  const std::string path =
-      (std::filesystem::path(__FILE__).parent_path().parent_path().parent_path() / "configs/frontend.yaml").string();
-  auto node = LoadYamlFile(path);
-  ASSERT_TRUE(node.ok()) << node.status().message();
-  FrontendOptions o;
-  ASSERT_TRUE(ReadFrontendOptions(YamlReader(*node, path).Child("frontend"), &o).ok());
-  EXPECT_EQ(YAML::Dump(FrontendOptionsToYaml(o)), YAML::Dump(FrontendOptionsToYaml(FrontendOptions())));
-}
 
 }  // namespace
 }  // namespace vio::io

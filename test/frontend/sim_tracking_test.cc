@@ -2,12 +2,11 @@
 // started on. A track's scene point is the wall point seen at its first pixel (ray cast); in later
 // frames its true pixel is that point's exact projection.
 //
-// Two figures: the error of each frame-to-frame step (the tracker's own accuracy; the issue's
-// targets, median < 0.2 px and p95 < 0.5 px, apply here) and the accumulated error over whole
-// tracks. Translational KLT drifts under scale, rotation and perspective change (here about
-// 0.03-0.07 px per frame), so the accumulated error grows with track length; its bounds below are
-// regression guards, not the targets. A jump onto another texture corner would show as a
-// step of several pixels in one frame.
+// Two figures: the error of each frame-to-frame step and the accumulated error over whole tracks.
+// The targets (median < 0.2 px, p95 < 0.5 px) apply to both. Translational KLT alone
+// drifts under scale, rotation and perspective change (0.03-0.07 px per frame, whole-track median
+// 0.3-0.7 px); the affine refinement against each track's reference patch removes that drift.
+// A jump onto another texture corner would show as a step of several pixels in one frame.
 
 #include <cmath>
 #include <cstdio>
@@ -87,7 +86,7 @@ SimResult RunSimulation(sim::Scenario scenario, bool use_rotation) {
   return result;
 }
 
-void ExpectAccurate(const SimResult& r, double accumulated_median_px, double accumulated_p95_px) {
+void ExpectAccurate(const SimResult& r) {
   EXPECT_GE(r.frames, 40);
   EXPECT_GT(r.features_per_frame_mean, 140.0);
   ASSERT_GT(r.errors_px.size(), 40u * 100u);
@@ -103,8 +102,8 @@ void ExpectAccurate(const SimResult& r, double accumulated_median_px, double acc
   EXPECT_LT(step_median, 0.2);
   EXPECT_LT(step_p95, 0.5);
   EXPECT_LT(step_max, 1.0);  // no jumps
-  EXPECT_LT(median, accumulated_median_px);
-  EXPECT_LT(p95, accumulated_p95_px);
+  EXPECT_LT(median, 0.2);
+  EXPECT_LT(p95, 0.5);
 }
 
 sim::Scenario EurocCamera(sim::Scenario scenario) {
@@ -117,7 +116,7 @@ TEST(SimTracking, FastCircleTracksFollowTheirScenePoints) {
   sim::Scenario scenario = EurocCamera(sim::HuangCircleScenario(0.0, 11));
   scenario.trajectory.circle.duration_s = 3.0;
   scenario.trajectory.circle.laps = 3.0 / 20.0;
-  ExpectAccurate(RunSimulation(scenario, /*use_rotation=*/false), 1.0, 3.0);
+  ExpectAccurate(RunSimulation(scenario, /*use_rotation=*/false));
 }
 
 // EuRoC V1_01 motion in a Vicon-like room, with image noise and gyro-aided prediction.
@@ -128,7 +127,7 @@ TEST(SimTracking, EurocMotionTracksFollowTheirScenePointsWithNoiseAndGyro) {
   scenario.trajectory.spline.start_s = 20.0;
   scenario.trajectory.spline.duration_s = 3.0;
   scenario.render.pixel_noise_sigma = 2.0;
-  ExpectAccurate(RunSimulation(scenario, /*use_rotation=*/true), 0.5, 2.0);
+  ExpectAccurate(RunSimulation(scenario, /*use_rotation=*/true));
 }
 
 }  // namespace

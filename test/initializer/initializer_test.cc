@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -60,7 +61,9 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, con
     if (t < start_s) continue;
     // The IMU up to the frame's stamp: a real driver delivers both clocks as they come.
     while (next_imu < imu.size() && imu[next_imu].t <= t) {
-      if (imu[next_imu].t >= start_s - 0.5) EXPECT_TRUE(init->AddImu(imu[next_imu]).ok());
+      if (imu[next_imu].t >= start_s - 0.5) {
+        EXPECT_TRUE(init->AddImu(imu[next_imu]).ok());
+      }
       ++next_imu;
     }
     EXPECT_TRUE(init->AddFrame(ToTrackedFrame(seq, *frame, *camera, noisy)).ok());
@@ -74,6 +77,8 @@ struct PipelineCase {
   double td;
   uint64_t seed;
 };
+
+void PrintTo(const PipelineCase& c, std::ostream* os) { *os << test::TdSeedName(c.td, c.seed); }
 
 InitializerOptions TestOptions() {
   InitializerOptions options;
@@ -139,8 +144,12 @@ TEST(HuangProtocolNoisy, NeverHandsOverAWrongAnswer) {
   }
 }
 
+std::string PipelineCaseName(const ::testing::TestParamInfo<PipelineCase>& param_info) {
+  return test::TdSeedName(param_info.param.td, param_info.param.seed);
+}
+
 INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocol,
-                         ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}));
+                         ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}), PipelineCaseName);
 
 }  // namespace
 }  // namespace vio

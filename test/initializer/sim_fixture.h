@@ -1,7 +1,10 @@
 #pragma once
 // Simulated data for the initializer tests: Huang et al.'s circle at feature level.
 
+#include <cmath>
+#include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -55,6 +58,13 @@ inline Eigen::Vector3d TrueGravityC0(const sim::SimulatedSequence& seq, double s
     if (seq.ToSeconds(f->t_ns) >= start_s) return f->T_w_c.q().conjugate() * GravityWorld();
   }
   return Eigen::Vector3d::Zero();
+}
+
+/// Readable name of a (time offset, seed) test case for gtest, e.g. td_plus50ms_seed11.
+inline std::string TdSeedName(double td_s, uint64_t seed) {
+  const long td_ms = std::lround(td_s * 1e3);
+  return std::string("td_") + (td_ms < 0 ? "minus" : "plus") + std::to_string(std::labs(td_ms)) + "ms_seed" +
+         std::to_string(seed);
 }
 
 inline double AngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {

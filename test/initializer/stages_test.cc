@@ -2,7 +2,9 @@
 // simulation, and the analytic Jacobians of the stage-1 factor.
 
 #include <cmath>
+#include <ostream>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <ceres/manifold_test_utils.h>
@@ -22,7 +24,7 @@ using test::RotationErrorDeg;
 
 GyroRotationMeasurement RandomMeasurement(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  auto vec = [&](double s) { return Eigen::Vector3d(u(rng), u(rng), u(rng)) * s; };
+  auto vec = [&](double s) -> Eigen::Vector3d { return Eigen::Vector3d(u(rng), u(rng), u(rng)) * s; };
   GyroRotationMeasurement m;
   m.delta_q = so3::ExpQuaternion(vec(0.5));
   m.dR_dbg = so3::Exp(vec(0.3)) * -0.1;
@@ -130,6 +132,8 @@ struct StageCase {
   uint64_t seed;
 };
 
+void PrintTo(const StageCase& c, std::ostream* os) { *os << test::TdSeedName(c.td, c.seed); }
+
 class StagesOnTruePoses : public ::testing::TestWithParam<StageCase> {};
 
 // Keyframes every 6 frames (0.3 s), 30 keyframes (9 s of the 20 s lap), SfM-like noise: 0.02 deg
@@ -206,7 +210,10 @@ TEST_P(StagesOnTruePoses, RecoverCalibrationScaleAndGravity) {
 
 INSTANTIATE_TEST_SUITE_P(Huang, StagesOnTruePoses,
                          ::testing::Values(StageCase{0.0, 1}, StageCase{0.05, 2}, StageCase{-0.1, 3},
-                                           StageCase{0.1, 4}, StageCase{-0.2, 5}));
+                                           StageCase{0.1, 4}, StageCase{-0.2, 5}),
+                         [](const ::testing::TestParamInfo<StageCase>& param_info) {
+                           return test::TdSeedName(param_info.param.td, param_info.param.seed);
+                         });
 
 TEST(StagesOnTruePoses, ConstantOrientationGivesNotEnoughRotation) {
   const sim::SimulatedSequence seq = test::HuangSequence(0.0, 9);

@@ -24,6 +24,11 @@ void VisitFields(FrontendOptions* o, Visitor&& visit) {
   visit("convergence_eps_px", &o->convergence_eps_px);
   visit("fb_threshold_px", &o->fb_threshold_px);
   visit("use_rotation_prediction", &o->use_rotation_prediction);
+  visit("affine_refinement", &o->affine_refinement);
+  visit("affine_half_window_px", &o->affine_half_window_px);
+  visit("affine_patch_stride_px", &o->affine_patch_stride_px);
+  visit("affine_max_distortion", &o->affine_max_distortion);
+  visit("affine_max_residual", &o->affine_max_residual);
   visit("ransac_enabled", &o->ransac_enabled);
   visit("ransac_threshold_px", &o->ransac_threshold_px);
   visit("ransac_confidence", &o->ransac_confidence);

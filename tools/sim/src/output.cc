@@ -11,6 +11,7 @@
 
 #include "vio/io/csv.h"
 #include "vio/io/euroc.h"
+#include "vio/io/timeshift.h"
 #include "vio/io/yaml_util.h"
 
 namespace vio::sim {
@@ -199,6 +200,28 @@ std::string TruthPath(const std::string& root) {
   const fs::path p(root);
   const fs::path mav0 = p.filename() == "mav0" ? p : p / "mav0";
   return (mav0 / "truth.yaml").string();
+}
+
+StatusOr<SimTruth> ReadSequenceTruth(const std::string& root) {
+  StatusOr<SimTruth> truth = ReadTruth(TruthPath(root));
+  if (!truth.ok()) return truth;
+  // A shifted copy keeps truth.yaml as it was; its record says how the stamps moved since.
+  constexpr int kMaxCopyDepth = 16;
+  fs::path copy_root = fs::path(TruthPath(root)).parent_path().parent_path();
+  for (int depth = 0; fs::exists(copy_root / io::kTimeShiftRecordFile); ++depth) {
+    if (depth == kMaxCopyDepth) {
+      return Status::Error(copy_root.string() + ": more than " + std::to_string(kMaxCopyDepth) +
+                           " nested time-shifted copies (a record pointing at itself?)");
+    }
+    const StatusOr<io::TimeShiftRecord> record = io::ReadTimeShiftRecord(copy_root.string());
+    if (!record.ok()) return record.status();
+    for (CameraCalibration& camera : truth->rig.cameras) {
+      if (const io::CameraTimeShift* shift = record->Find(camera.name)) camera.td -= NsToSeconds(shift->shift_ns);
+    }
+    fs::path source(record->source_dataset);
+    copy_root = source.filename() == "mav0" ? source.parent_path() : source;
+  }
+  return truth;
 }
 
 Status WriteOptions::Validate() const {

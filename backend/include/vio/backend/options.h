@@ -1,6 +1,6 @@
 #pragma once
 // Options of the backend module (YAML mapping: vio/io/options_backend.h, defaults in
-// configs/backend.yaml).
+// configs/euroc_mono.yaml).
 
 #include "vio/backend/marginalization.h"
 #include "vio/core/status.h"

@@ -25,6 +25,7 @@
 
 #include "vio/core/camera.h"
 #include "vio/core/status.h"
+#include "vio/frontend/affine_alignment.h"
 #include "vio/frontend/options.h"
 
 namespace vio {
@@ -97,6 +98,11 @@ class FeatureTracker {
   bool Trackable(const cv::Point2f& p) const;
   void TrackPrevious(const std::optional<Eigen::Quaterniond>& R_prev_curr, FrameStats* stats);
   void PredictWithRotation(const Eigen::Quaterniond& R_prev_curr);
+  /// Moves each tracked point to where its reference patch aligns (affine LK), re-anchoring
+  /// references that are too distorted or failed to align. `image`: the current full resolution.
+  void RefineWithReferences(const cv::Mat& image);
+  /// Takes the reference patch of track i at its current position in `image`.
+  void Reanchor(const cv::Mat& image, size_t i);
   void RejectWithRansac(FrameStats* stats);
   void RemoveCrowded(FrameStats* stats);
   /// `image`: full resolution (for sub-pixel refinement); `level_image`: detection level.
@@ -129,6 +135,12 @@ class FeatureTracker {
   std::vector<cv::Point2f> prev_pts_;         ///< Previous pixel of each current track (for RANSAC).
   std::vector<Eigen::Vector2d> prev_normalized_;
   std::vector<unsigned char> is_new_;
+  /// Reference patch of each track and where it lies now (used with affine_refinement).
+  struct Reference {
+    AffineTemplate patch;
+    AffineWarp warp;
+  };
+  std::vector<Reference> references_;
 
   // Per-frame buffers, kept to avoid reallocation.
   cv::Mat work_image_;

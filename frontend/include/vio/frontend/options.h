@@ -35,14 +35,33 @@ struct FrontendOptions {
   int pyramid_levels = 3;
   /// Side of the square LK window (pixels, odd), at every pyramid level.
   int window_size_px = 13;
-  int max_iterations = 30;
-  /// LK stops when the update is below this (pixels).
-  double convergence_eps_px = 0.01;
+  int max_iterations = 10;
+  /// LK stops when the update is below this (pixels). Coarse, because with affine_refinement the
+  /// final sub-pixel position comes from the reference-patch alignment; without it, use 0.01.
+  double convergence_eps_px = 0.05;
   /// A track survives when tracking it back (from the new position, with no knowledge of where it
   /// came from) lands within this distance of where it started (pixels).
   double fb_threshold_px = 0.5;
   /// Predict the new position from the gyro rotation when the caller supplies one.
   bool use_rotation_prediction = true;
+
+  // --- Drift-free refinement (affine Lucas-Kanade against each track's reference patch) ---
+  /// After the frame-to-frame step, align each track's reference patch (taken where it was
+  /// detected or last re-anchored) with a 6-parameter affine warp, so that KLT's per-frame errors
+  /// under scale, rotation and perspective change do not accumulate over the track's life.
+  bool affine_refinement = true;
+  /// Half side of the reference patch (pixels).
+  int affine_half_window_px = 9;
+  /// Spacing of the reference patch's samples (pixels). 2 costs a quarter but, with fewer samples,
+  /// doubles the whole-track error on noisy images.
+  int affine_patch_stride_px = 1;
+  /// Re-anchor the reference (take a new patch where the track is now) when the warp's Frobenius
+  /// distance from the identity exceeds this: strongly warped patches align less reliably.
+  double affine_max_distortion = 0.5;
+  /// Alignment fails when its RMS residual (after gain/bias compensation) exceeds this fraction of
+  /// the reference patch's standard deviation; the track then keeps its KLT position and its
+  /// reference is re-anchored there.
+  double affine_max_residual = 0.5;
 
   // --- Outlier rejection (RANSAC fundamental matrix on normalized coordinates) ---
   bool ransac_enabled = true;

@@ -1,11 +1,15 @@
 #pragma once
 // Stage 0: vision-only structure from motion over the keyframe window (up-to-scale poses).
 //
-// The first keyframe and the earliest later keyframe with enough parallax form the reference pair:
-// five-point RANSAC (OpenCV), triangulation; the other keyframes are registered by PnP RANSAC,
-// walking away from the pair, triangulating new points as they become visible; a bundle adjustment
-// (Ceres, Huber loss, first keyframe fixed) refines everything. The scale is fixed by the reference
-// pair's baseline (1 unit); stage 2 finds the metric scale.
+// The first keyframe and the earliest later keyframe with enough parallax form the reference pair.
+// Its relative pose comes from hypotheses of the essential matrix (five-point RANSAC) and of the
+// homography (planar scenes such as a floor seen from above), scored by the cheirality and
+// reprojection error of the two-view points; hypotheses that score alike (the planar twins) are
+// told apart by registering a third keyframe on their points. Points are triangulated from all
+// posed views (DLT, minimum parallax angle); the other keyframes are registered by PnP RANSAC with
+// refinement, walking away from the pair; bundle adjustments (Ceres, Schur, Huber loss, first
+// keyframe fixed) keep the drift in check and refine everything. The scale is fixed by the
+// reference pair's baseline (1 unit); stage 2 finds the metric scale.
 
 #include <map>
 #include <string>

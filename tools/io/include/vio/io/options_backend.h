@@ -1,5 +1,5 @@
 #pragma once
-// YAML mapping of vio::BackendOptions (configs/backend.yaml, key `backend:`). Nested structs are
+// YAML mapping of vio::BackendOptions (configs/euroc_mono.yaml, key `backend:`). Nested structs are
 // sub-mappings named like the fields; absent keys keep the defaults; unknown keys are errors.
 
 #include <yaml-cpp/yaml.h>

@@ -1,5 +1,5 @@
 #pragma once
-// YAML mapping of vio::FrontendOptions (configs/frontend.yaml, key `frontend:`). Keys are the field
+// YAML mapping of vio::FrontendOptions (configs/euroc_mono.yaml, key `frontend:`). Keys are the field
 // names of the struct; absent keys keep the defaults; unknown keys are errors.
 
 #include <yaml-cpp/yaml.h>

@@ -46,6 +46,10 @@ Status WriteTruth(const std::string& path, const SimTruth& truth);
 StatusOr<SimTruth> ReadTruth(const std::string& path);
 /// truth.yaml of a sequence root (the folder holding mav0/, or mav0/ itself).
 std::string TruthPath(const std::string& root);
+/// The truth of the sequence at `root` as it now stands: truth.yaml, with each camera's td moved by
+/// the shifts that vio_timeshift recorded (timeshift.yaml beside mav0/, followed through copies of
+/// copies). Use this, not ReadTruth, wherever a sequence may be a time-shifted copy.
+StatusOr<SimTruth> ReadSequenceTruth(const std::string& root);
 
 struct WriteOptions {
   bool images = true;         ///< Render and write PNGs (false: feature-level mode).

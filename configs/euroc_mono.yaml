@@ -1,0 +1,115 @@
+# Default configuration of the whole estimator for EuRoC monocular (cam0 + imu0, 752x480, 20 Hz).
+# Load with vio::io::LoadPipelineOptions (tools/io/include/vio/io/options_pipeline.h) or pass it as
+# --config to the tools. Every key is optional (absent = the default written here); unknown keys are
+# errors naming file, line and key. Sensor calibration is not here: it comes from the dataset's
+# sensor.yaml files (or is estimated online).
+
+# Visual frontend (vio::FrontendOptions): per-camera KLT tracking. Defaults suit EuRoC
+# (752x480, 20 Hz). Every key is optional; unknown keys are errors.
+frontend:
+  # --- Detection: Shi-Tomasi corners on a grid with a minimum-distance mask ---
+  max_features: 150          # features kept per frame; new corners only refill up to this
+  min_distance_px: 30.0      # no two features closer than this; older tracks win
+  grid_cols: 8               # coverage grid: each cell first gets ceil(max_features / cells)
+  grid_rows: 5
+  quality_level: 0.001       # ignore corners weaker than this fraction of the strongest
+  corner_block_size: 3       # structure-tensor window (odd, pixels at the detection level)
+  detection_level: 1         # pyramid level for detection (0 = full resolution; 1 is 4x cheaper)
+  border_px: 2.0             # drop features this close to the image edge
+  subpixel_refinement: true  # cornerSubPix on new corners
+
+  # --- Tracking: pyramidal Lucas-Kanade with a forward-backward check ---
+  pyramid_levels: 3          # levels above full resolution (0 = none)
+  window_size_px: 13         # LK window side (odd), at every level
+  max_iterations: 10
+  convergence_eps_px: 0.05   # LK stops below this update (coarse: affine_refinement finishes; else 0.01)
+  fb_threshold_px: 0.5       # max distance after tracking forward and back
+  use_rotation_prediction: true  # seed LK with the gyro rotation when given
+
+  # --- Drift-free refinement: affine LK of each track's reference patch after the KLT step ---
+  affine_refinement: true    # keeps tracks on their scene point over their whole life
+  affine_half_window_px: 9   # reference patch reaches this far from the track (pixels)
+  affine_patch_stride_px: 1  # patch sample spacing (2: a quarter of the cost, twice the error)
+  affine_max_distortion: 0.5 # re-anchor the reference when |A - I| (Frobenius) exceeds this
+  affine_max_residual: 0.5   # alignment fails above this RMS residual / patch std; keep KLT, re-anchor
+
+  # --- Outliers: RANSAC fundamental matrix on undistorted normalized coordinates ---
+  ransac_enabled: true
+  ransac_threshold_px: 1.0   # point-to-epipolar-line distance, divided by the mean focal length
+  ransac_confidence: 0.99
+
+  # --- Photometric pre-processing ---
+  clahe_enabled: false       # turn on for dark or changing exposure
+  clahe_clip_limit: 3.0
+  clahe_tiles: 8             # tiles per image side
+
+  # --- Robustness ---
+  max_frame_gap_s: 0.5       # a larger gap between frames resets the tracks
+
+# Staged visual-inertial initializer (vio::InitializerOptions); every value below is the default.
+# Pixel thresholds are converted with the camera's focal length.
+initializer:
+  extrinsic_mode: unknown      # known | initial_guess | unknown (camera-IMU T_b_c)
+  td_mode: estimate            # estimate | fixed (camera-IMU time offset)
+  keyframes:
+    min_parallax_px: 30.0      # mean feature motion since the last keyframe that makes a new one
+    min_tracked_features: 40   # fewer features in common with the last keyframe also makes one
+    max_interval_s: 0.5        # ... and so does this much time (bounds IMU intervals when hovering)
+    max_keyframes: 25          # window cap: the oldest keyframe leaves beyond it
+    min_keyframes: 10          # attempts start with this many keyframes (stage 2 needs >= 5)
+  sfm:
+    min_common_features: 30    # five-point pair and PnP need this many features
+    min_pair_parallax_px: 40.0 # parallax of the five-point pair
+    ransac_threshold_px: 2.0   # five-point RANSAC, point-to-epipolar-line distance
+    ransac_confidence: 0.999
+    min_triangulation_angle_deg: 1.0
+    max_reprojection_error_px: 3.0  # PnP inlier threshold and post-BA outlier threshold
+    min_pnp_inliers: 15
+    bundle_adjustment_iterations: 20
+    max_tracks_per_keyframe: 100    # longest tracks first, bounds the cost per attempt
+  gyro:
+    min_rotation_excitation: 0.1    # Yang & Shen: second-smallest singular value of the quaternion system
+    robust_threshold_deg: 1.0       # pairs with a larger residual are down-weighted by 1/r
+    camera_rotation_sigma_rad: 0.002  # SfM rotation noise per keyframe pair
+    td_compensation_threshold_s: 0.001  # Huang VI-D: shift the stamps and re-align above this
+    max_td_compensations: 10
+    max_abs_td_s: 0.5
+    max_gyro_bias_rad_s: 0.5
+    huber_threshold: 3.0            # on the whitened rotation residual
+    max_iterations: 30
+  inertial:
+    gravity_magnitude: 9.81
+    max_gravity_magnitude_error: 1.0  # stage 2 |g| tolerance (m/s^2)
+    huber_threshold: 2.5              # keyframe-triplet outlier weights
+    reweighting_iterations: 3
+    refinement_iterations: 3          # stage 3 re-linearizations of gravity
+    max_translation_sigma_m: 0.03     # Yang & Shen: largest std of p_b_c before hand-off
+    max_scale_relative_sigma: 0.02
+    max_accel_bias: 0.5
+    camera_position_sigma_relative: 0.001  # SfM position noise relative to the window extent
+  convergence:
+    stable_attempts: 2             # consecutive accepted attempts that must agree
+    max_rotation_change_deg: 0.3
+    max_translation_change_m: 0.02
+    max_td_change_s: 0.001
+    max_scale_change_relative: 0.02
+    max_data_time_s: 0.0           # give up after this much data (<= 0: never)
+  static_start:
+    enabled: true
+    window_s: 1.0                  # stillness judged over this much data
+    max_gyro_std: 0.05             # rad/s per axis (loose enough for rotor vibration)
+    max_accel_std: 0.8             # m/s^2 per axis
+    max_parallax_px: 1.5           # mean feature motion over the window
+    gyro_bias_prior_sigma: 0.005   # rad/s, prior on bg from the static mean
+    gravity_prior_sigma_rad: 0.03  # prior on the gravity direction from the static mean
+    prior_validity_s: 5.0          # priors apply if motion starts within this time
+
+# Sliding-window backend (vio::BackendOptions). Absent keys keep these defaults; unknown keys are errors.
+backend:
+  marginalization:
+    # Eigenvalues of the Jacobi-scaled (unit-diagonal) Hessians at or below this fraction of the
+    # largest count as zero: dropped from the pseudo-inverse of the marginalized block and from the
+    # prior's rows. Numerical zeros (e.g. the yaw/position gauge of VIO) are ~1e-16 of the
+    # largest; genuine information lies well above the default.
+    relative_eigenvalue_threshold: 1.0e-10
+

@@ -1,0 +1,5 @@
+file(GLOB TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(t ${TESTS})
+  vio_add_gtest(${t} LIBS vio_options)
+endforeach()
+target_compile_definitions(options_pipeline_test PRIVATE VIO_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")

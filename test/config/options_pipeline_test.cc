@@ -1,0 +1,76 @@
+// The shipped configuration file and the pipeline-level loader.
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "test_util.h"
+#include "vio/io/options_pipeline.h"
+
+namespace vio::io {
+namespace {
+
+const std::string kShippedConfig = std::string(VIO_CONFIGS_DIR) + "/euroc_mono.yaml";
+
+std::string WriteConfig(const std::string& name, const std::string& text) {
+  const std::string path = test::MakeTempDir(name) + "/config.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(OptionsPipeline, ShippedConfigHoldsExactlyTheCodeDefaults) {
+  const StatusOr<PipelineOptions> shipped = LoadPipelineOptions(kShippedConfig);
+  ASSERT_TRUE(shipped.ok()) << shipped.status().message();
+  EXPECT_EQ(YAML::Dump(PipelineOptionsToYaml(*shipped)), YAML::Dump(PipelineOptionsToYaml(PipelineOptions())));
+}
+
+TEST(OptionsPipeline, ShippedConfigSetsEveryFieldExplicitly) {
+  // Every parameter has its documented default in configs/: the file names every key the code has.
+  const YAML::Node shipped = LoadYamlFile(kShippedConfig).value();
+  const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
+  for (const char* section : {"frontend", "initializer", "backend"}) {
+    ASSERT_TRUE(shipped[section]) << section;
+    for (const auto& key : all[section]) {
+      const std::string name = key.first.as<std::string>();
+      EXPECT_TRUE(shipped[section][name]) << section << "." << name << " is missing from " << kShippedConfig;
+    }
+  }
+}
+
+TEST(OptionsPipeline, EmptyPathGivesDefaults) {
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions("");
+  ASSERT_TRUE(options.ok());
+  EXPECT_EQ(YAML::Dump(PipelineOptionsToYaml(*options)), YAML::Dump(PipelineOptionsToYaml(PipelineOptions())));
+}
+
+TEST(OptionsPipeline, UnknownSectionNamesFileLineAndKey) {
+  const std::string path = WriteConfig("pipeline_unknown", "frontend:\n  max_features: 120\nfrontent:\n  x: 1\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_FALSE(options.ok());
+  EXPECT_NE(options.status().message().find(path), std::string::npos) << options.status().message();
+  EXPECT_NE(options.status().message().find("frontent"), std::string::npos) << options.status().message();
+}
+
+TEST(OptionsPipeline, SectionErrorsKeepTheirKeyPath) {
+  const std::string path = WriteConfig("pipeline_bad_value", "initializer: {}\nfrontend:\n  max_features: many\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_FALSE(options.ok());
+  EXPECT_NE(options.status().message().find("frontend.max_features"), std::string::npos) << options.status().message();
+  EXPECT_NE(options.status().message().find(":3"), std::string::npos) << options.status().message();
+}
+
+TEST(OptionsPipeline, UnreadableFileIsAnError) {
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions("/nonexistent/config.yaml");
+  ASSERT_FALSE(options.ok());
+  EXPECT_NE(options.status().message().find("/nonexistent/config.yaml"), std::string::npos);
+}
+
+TEST(OptionsPipeline, ValuesOverrideDefaults) {
+  const std::string path = WriteConfig("pipeline_override", "frontend:\n  max_features: 120\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  EXPECT_EQ(options->frontend.max_features, 120);
+}
+
+}  // namespace
+}  // namespace vio::io

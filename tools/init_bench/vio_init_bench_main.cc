@@ -1,0 +1,247 @@
+// vio_init_bench --dataset DIR [--dataset DIR ...] --time_shifts_ms LIST --start_every_s S --out DIR
+//
+// For every sequence, camera-stamp shift X (ms) and start time, runs the frontend (cam0 images)
+// and the initializer alone from that start for at most --window_s of data, and writes
+// <out>/runs.csv (one row per run) and <out>/summary.json (per shift and overall). Shifting the
+// camera stamps by +X ms changes the true td by -X ms (vio/core/time.h). Truth: the simulator's
+// truth.yaml when present, else the sequence's sensor.yaml (EuRoC is hardware-synchronized, td 0).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gflags/gflags.h>
+#include <glog/logging.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "vio/core/so3.h"
+#include "vio/frontend/feature_tracker.h"
+#include "vio/initializer/initializer.h"
+#include "vio/io/euroc.h"
+#include "vio/sim/output.h"
+
+DEFINE_string(dataset, "", "EuRoC ASL sequence root; comma-separated for several");
+DEFINE_string(time_shifts_ms, "0", "comma-separated camera-stamp shifts (ms)");
+DEFINE_double(start_every_s, 2.0, "a run starts every this many seconds of the sequence");
+DEFINE_double(window_s, 10.0, "data allowed per run (s); success must come within it");
+DEFINE_string(out, "", "output folder");
+DEFINE_double(max_scale_err_pct, 5.0, "success: scale error below (%)");
+DEFINE_double(max_gravity_err_deg, 2.0, "success: gravity error below (deg)");
+DEFINE_double(max_rot_err_deg, 2.0, "success: extrinsic rotation error below (deg)");
+DEFINE_double(max_trans_err_m, 0.05, "success: extrinsic translation error below (m)");
+DEFINE_double(max_td_err_ms, 5.0, "success: time-offset error below (ms)");
+
+namespace {
+
+std::vector<std::string> Split(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+struct Truth {
+  vio::Pose T_b_c;
+  double td = 0.0;
+};
+
+struct Row {
+  std::string dataset;
+  double shift_ms = 0.0;
+  double start_s = 0.0;
+  bool initialized = false;
+  bool success = false;
+  std::string reason;
+  double data_s = 0.0;
+  double compute_ms = 0.0;
+  double sfm_ms = 0, gyro_ms = 0, linear_ms = 0, refine_ms = 0;
+  double rot_err_deg = NAN, trans_err_m = NAN, td_err_ms = NAN, scale_err_pct = NAN, gravity_err_deg = NAN;
+};
+
+// Groundtruth pose nearest to IMU time t (s).
+const vio::io::GroundTruthRecord* Nearest(const std::vector<vio::io::GroundTruthRecord>& gt, double t) {
+  if (gt.empty()) return nullptr;
+  const vio::TimestampNs t_ns = vio::SecondsToNs(t);
+  auto it = std::lower_bound(gt.begin(), gt.end(), t_ns,
+                             [](const vio::io::GroundTruthRecord& r, vio::TimestampNs v) { return r.t_ns < v; });
+  if (it == gt.end()) return &gt.back();
+  if (it != gt.begin() && (t_ns - std::prev(it)->t_ns) < (it->t_ns - t_ns)) --it;
+  return &*it;
+}
+
+Row RunOnce(const vio::io::EurocDataset& data, const Truth& truth, const std::string& name, double shift_s,
+            double start_s) {
+  Row row;
+  row.dataset = name;
+  row.shift_ms = shift_s * 1e3;
+  row.start_s = start_s;
+  const vio::CameraCalibration& cam = data.calibration().cameras[0];
+  std::unique_ptr<vio::CameraModel> camera = std::move(cam.MakeModel()).value();
+  vio::StatusOr<vio::FeatureTracker> tracker = vio::FeatureTracker::Create(vio::FrontendOptions(), *camera);
+  CHECK(tracker.ok()) << tracker.status().message();
+  vio::InitializerSensors sensors;
+  sensors.focal_length_px = tracker->focal_length_px();
+  sensors.imu_noise = data.calibration().imu.noise;
+  vio::InitializerOptions options;
+  options.convergence.max_data_time_s = FLAGS_window_s;
+  vio::StatusOr<vio::Initializer> init = vio::Initializer::Create(options, sensors);
+  CHECK(init.ok()) << init.status().message();
+  const double t0 = vio::NsToSeconds(data.images(0).front().t_ns) + start_s;
+  size_t next_imu = 0;
+  const auto& imu = data.imu();
+  for (const vio::io::ImageRecord& image : data.images(0)) {
+    const double t_cam = vio::NsToSeconds(image.t_ns) + shift_s;
+    if (t_cam < t0) continue;
+    while (next_imu < imu.size() && vio::NsToSeconds(imu[next_imu].t_ns) <= t_cam) {
+      if (vio::NsToSeconds(imu[next_imu].t_ns) >= t0 - 1.0) {
+        vio::ImuSample s;
+        s.t = vio::NsToSeconds(imu[next_imu].t_ns);
+        s.gyro = imu[next_imu].gyro;
+        s.accel = imu[next_imu].accel;
+        init->AddImu(s);
+      }
+      ++next_imu;
+    }
+    const cv::Mat gray = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) continue;
+    vio::StatusOr<vio::TrackedFrame> frame = tracker->Process(t_cam, gray);
+    if (!frame.ok()) continue;
+    init->AddFrame(*frame);
+    if (init->done()) break;
+  }
+  const vio::InitResult& r = init->result();
+  row.data_s = r.data_time_s;
+  row.compute_ms = r.total_compute_ms;
+  row.sfm_ms = r.last_attempt_times.sfm_ms;
+  row.gyro_ms = r.last_attempt_times.gyro_ms;
+  row.linear_ms = r.last_attempt_times.linear_ms;
+  row.refine_ms = r.last_attempt_times.refine_ms;
+  row.reason = r.status == vio::InitStatus::kSucceeded ? "none" : vio::ToString(r.reason);
+  if (r.status != vio::InitStatus::kSucceeded) return row;
+  row.initialized = true;
+  const vio::InitEstimate& e = *r.estimate;
+  const double true_td = truth.td - shift_s;
+  row.rot_err_deg = vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
+  row.trans_err_m = (e.T_b_c.p() - truth.T_b_c.p()).norm();
+  row.td_err_ms = std::abs(e.td - true_td) * 1e3;
+  const auto* g0 = Nearest(data.groundtruth(), e.keyframes.front().t_cam + true_td);
+  const auto* g1 = Nearest(data.groundtruth(), e.keyframes.back().t_cam + true_td);
+  if (g0 != nullptr && g1 != nullptr && (g1->p_w_b - g0->p_w_b).norm() > 0.0) {
+    const double est = (e.keyframes.back().T_w_b.p() - e.keyframes.front().T_w_b.p()).norm();
+    row.scale_err_pct = std::abs(est / (g1->p_w_b - g0->p_w_b).norm() - 1.0) * 100.0;
+    const Eigen::Vector3d up_est = e.keyframes.front().T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d up_true = g0->q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
+    row.gravity_err_deg = std::atan2(up_est.cross(up_true).norm(), up_est.dot(up_true)) * 180.0 / M_PI;
+  }
+  row.success = row.data_s <= FLAGS_window_s && row.rot_err_deg < FLAGS_max_rot_err_deg &&
+                row.trans_err_m < FLAGS_max_trans_err_m && row.td_err_ms < FLAGS_max_td_err_ms &&
+                row.scale_err_pct < FLAGS_max_scale_err_pct && row.gravity_err_deg < FLAGS_max_gravity_err_deg;
+  return row;
+}
+
+double Median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+std::string Json(double x) { return std::isfinite(x) ? std::to_string(x) : "null"; }
+
+std::string Summary(const std::vector<const Row*>& rows) {
+  std::vector<double> t, rot, trans, td, scale, grav;
+  int ok = 0;
+  for (const Row* r : rows) {
+    ok += r->success ? 1 : 0;
+    if (!r->initialized) continue;
+    t.push_back(r->data_s);
+    rot.push_back(r->rot_err_deg);
+    trans.push_back(r->trans_err_m);
+    td.push_back(r->td_err_ms);
+    scale.push_back(r->scale_err_pct);
+    grav.push_back(r->gravity_err_deg);
+  }
+  std::ostringstream out;
+  out << "{\"runs\": " << rows.size() << ", \"success_rate\": " << Json(rows.empty() ? NAN : double(ok) / rows.size())
+      << ", \"time_to_init_s_median\": " << Json(Median(t)) << ", \"rot_err_deg\": " << Json(Median(rot))
+      << ", \"trans_err_m\": " << Json(Median(trans)) << ", \"td_err_ms\": " << Json(Median(td))
+      << ", \"scale_err_pct\": " << Json(Median(scale)) << ", \"gravity_err_deg\": " << Json(Median(grav)) << "}";
+  return out.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  gflags::SetUsageMessage("vio_init_bench --dataset DIR[,DIR] --time_shifts_ms LIST --start_every_s S --out DIR");
+  gflags::ParseCommandLineFlags(&argc, &argv, true);
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_logtostderr = true;
+  if (FLAGS_dataset.empty() || FLAGS_out.empty()) {
+    LOG(ERROR) << "--dataset and --out are required";
+    return 2;
+  }
+  std::filesystem::create_directories(FLAGS_out);
+  std::vector<Row> rows;
+  for (const std::string& root : Split(FLAGS_dataset)) {
+    vio::io::EurocOpenOptions open;
+    open.mode = vio::io::ReadMode::kLenient;
+    open.cameras = {0};
+    vio::StatusOr<vio::io::EurocDataset> data = vio::io::EurocDataset::Open(root, open);
+    if (!data.ok()) {
+      LOG(ERROR) << data.status().message();
+      return 1;
+    }
+    Truth truth;
+    truth.T_b_c = data->calibration().cameras[0].T_b_c;
+    truth.td = data->calibration().cameras[0].td;
+    if (std::filesystem::exists(vio::sim::TruthPath(root))) {
+      vio::StatusOr<vio::sim::SimTruth> sim = vio::sim::ReadSequenceTruth(root);
+      if (!sim.ok()) {
+        LOG(ERROR) << sim.status().message();
+        return 1;
+      }
+      truth.T_b_c = sim->rig.cameras[0].T_b_c;
+      truth.td = sim->rig.cameras[0].td;
+    }
+    const double duration =
+        vio::NsToSeconds(data->images(0).back().t_ns) - vio::NsToSeconds(data->images(0).front().t_ns);
+    for (const std::string& shift : Split(FLAGS_time_shifts_ms)) {
+      for (double start = 0.0; start + 1.0 < duration; start += FLAGS_start_every_s) {
+        rows.push_back(RunOnce(*data, truth, root, std::stod(shift) * 1e-3, start));
+        const Row& r = rows.back();
+        LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason
+                  << (r.success ? " success" : "") << " after " << r.data_s << " s";
+      }
+    }
+  }
+  std::ofstream csv(FLAGS_out + "/runs.csv");
+  csv << "dataset,shift_ms,start_s,success,reason,data_s,compute_ms,sfm_ms,gyro_ms,linear_ms,refine_ms,"
+         "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg\n";
+  std::map<double, std::vector<const Row*>> by_shift;
+  std::vector<const Row*> all;
+  for (const Row& r : rows) {
+    csv << r.dataset << ',' << r.shift_ms << ',' << r.start_s << ',' << (r.success ? 1 : 0) << ',' << r.reason << ','
+        << r.data_s << ',' << r.compute_ms << ',' << r.sfm_ms << ',' << r.gyro_ms << ',' << r.linear_ms << ','
+        << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms << ','
+        << r.scale_err_pct << ',' << r.gravity_err_deg << '\n';
+    by_shift[r.shift_ms].push_back(&r);
+    all.push_back(&r);
+  }
+  std::ofstream json(FLAGS_out + "/summary.json");
+  json << "{\n  \"per_shift_ms\": {\n";
+  for (auto it = by_shift.begin(); it != by_shift.end(); ++it) {
+    json << "    \"" << it->first << "\": " << Summary(it->second) << (std::next(it) == by_shift.end() ? "\n" : ",\n");
+  }
+  json << "  },\n  \"overall\": " << Summary(all) << "\n}\n";
+  LOG(INFO) << "overall: " << Summary(all);
+  return 0;
+}
