@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${OUT:-out/default}
 scripts/install_deps.sh
-[ -x build/tools/init_bench/vio_init_bench ] || scripts/build.sh
+scripts/build.sh > build.log 2>&1 || { tail -n 30 build.log; exit 1; }
 bin=build/tools
 rm -rf "$out"
 mkdir -p "$out"
@@ -18,7 +18,8 @@ echo "== 1/3 simulating configs/sim/huang_circle.yaml (td = +50 ms) into $out/se
 tail -n 1 "$out/sim.log"
 
 echo "== 2/3 frontend (vio_track) into $out/track"
-"$bin/track/vio_track" --dataset "$out/sequence" --out "$out/track" --config configs/euroc_mono.yaml 2> "$out/track.log"
+"$bin/track/vio_track" --dataset "$out/sequence" --out "$out/track" --config configs/euroc_mono.yaml \
+  > /dev/null 2> "$out/track.log"
 
 echo "== 3/3 initializer from every 4 s, no prior on extrinsics or time offset (vio_init_bench) into $out/init"
 "$bin/init_bench/vio_init_bench" --dataset "$out/sequence" --time_shifts_ms 0 --start_every_s 4 --out "$out/init" \
