@@ -372,6 +372,19 @@ TEST(ImuPreintegration, AppendRejectsIntervalsThatDoNotTouch) {
   EXPECT_EQ(first.t_end(), 1.0);
 }
 
+TEST(ImuPreintegration, AppendRejectsAnotherNoiseModel) {
+  const AnalyticTrajectory truth;
+  const std::vector<ImuSample> imu = truth.Imu(2.0, 200.0, kTrueBg, kTrueBa);
+  ImuPreintegration first = MustCreate(imu, 0.5, 1.0, kTrueBg, kTrueBa);
+  ImuNoise other;
+  other.accel_noise_density *= 2.0;
+  const ImuPreintegration next = ImuPreintegration::Create(imu, 1.0, 1.5, other, kTrueBg, kTrueBa).value();
+  const Status s = first.Append(next);
+  EXPECT_FALSE(s.ok());
+  EXPECT_THAT(s.message(), HasSubstr("noise model"));
+  EXPECT_EQ(first.t_end(), 1.0);
+}
+
 class ImuPreintegrationBadInput : public ::testing::Test {
  protected:
   Status CreateStatus(const std::vector<ImuSample>& samples, double t_begin = 0.2, double t_end = 0.8,

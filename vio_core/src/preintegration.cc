@@ -262,10 +262,23 @@ bool ImuPreintegration::ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eig
   return true;
 }
 
+namespace {
+
+bool SameNoiseModel(const ImuNoise& a, const ImuNoise& b) {
+  return a.gyro_noise_density == b.gyro_noise_density && a.gyro_random_walk == b.gyro_random_walk &&
+         a.accel_noise_density == b.accel_noise_density && a.accel_random_walk == b.accel_random_walk;
+}
+
+}  // namespace
+
 Status ImuPreintegration::Append(const ImuPreintegration& next) {
   if (std::abs(next.t_begin_ - t_end_) > kTimeTolerance) {
     return Status::Error("IMU preintegration Append: next interval starts at " + FormatTime(next.t_begin_) +
                          " but this one ends at " + FormatTime(t_end_));
+  }
+  if (!SameNoiseModel(noise_, next.noise_)) {
+    return Status::Error("IMU preintegration Append: the next interval (from " + FormatTime(next.t_begin_) +
+                         ") was integrated with another IMU noise model");
   }
   // Both hold a sample at the shared instant; this one's is kept.
   for (size_t i = 1; i < next.samples_.size(); ++i) {

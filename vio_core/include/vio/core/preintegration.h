@@ -69,8 +69,8 @@ class ImuPreintegration {
   bool ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
                            double gyro_threshold = 1e-2, double accel_threshold = 1e-1);
 
-  /// Appends the interval of `next` (which must start where this ends) by re-integration,
-  /// keeping this linearization point: used when a frame is dropped from a window.
+  /// Appends the interval of `next` (which must start where this ends and share this noise model)
+  /// by re-integration, keeping this linearization point: used when a frame is dropped from a window.
   Status Append(const ImuPreintegration& next);
 
   /// State at t_end predicted from `state_i` at t_begin, biases (bg, ba), world gravity g_w.
