@@ -90,7 +90,7 @@ TEST(EvaluateTrajectory, RejectsEmptyInputsAndBadOptions) {
 class ReferenceEstimate : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!test::SharedDataAvailable()) GTEST_SKIP() << "no shared data at " << test::SharedDataDir();
+    VIO_SKIP_WITHOUT_SHARED_DATA();
     const std::string dir = test::SharedDataDir() + "/reference_estimates/";
     StatusOr<io::Trajectory> gt = io::ReadTrajectory(dir + "V101_gt.txt");
     StatusOr<io::Trajectory> estimate = io::ReadTrajectory(dir + "V101_openvins.txt");

@@ -215,7 +215,7 @@ TEST(TrajectoryFiles, TumExtraColumnsAreIgnored) {
 }
 
 TEST(TrajectoryFiles, ReadsTheSharedReferenceFiles) {
-  if (!test::SharedDataAvailable()) GTEST_SKIP() << "no shared data at " << test::SharedDataDir();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   const std::string dir = test::SharedDataDir();
   const StatusOr<Trajectory> gt = ReadTrajectory(dir + "/reference_estimates/V101_gt.txt");
   ASSERT_TRUE(gt.ok()) << gt.status().message();

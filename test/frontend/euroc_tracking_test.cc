@@ -74,7 +74,7 @@ SequenceResult RunCamera(int camera_index) {
 class EurocTracking : public ::testing::TestWithParam<int> {
  protected:
   void SetUp() override {
-    if (!test::SharedDataAvailable()) GTEST_SKIP() << "no shared data at " << test::SharedDataDir();
+    VIO_SKIP_WITHOUT_SHARED_DATA();
   }
 };
 

@@ -122,7 +122,7 @@ TEST(SimTracking, FastCircleTracksFollowTheirScenePoints) {
 // EuRoC V1_01 motion in a Vicon-like room, with image noise and gyro-aided prediction.
 TEST(SimTracking, EurocMotionTracksFollowTheirScenePointsWithNoiseAndGyro) {
   const std::string groundtruth = test::SharedDataDir() + "/euroc_groundtruth/V1_01_easy.txt";
-  if (!test::SharedDataAvailable()) GTEST_SKIP() << "no shared data at " << test::SharedDataDir();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   sim::Scenario scenario = sim::EurocRoomScenario(groundtruth, 0.0, 11);
   scenario.trajectory.spline.start_s = 20.0;
   scenario.trajectory.spline.duration_s = 3.0;

@@ -18,7 +18,7 @@ namespace vio {
 namespace {
 
 TEST(StaticStart, EurocMicroReportsStaticAndPriors) {
-  if (!test::SharedDataAvailable()) GTEST_SKIP() << "no shared data at " << test::SharedDataDir();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   StatusOr<io::EurocDataset> dataset = io::EurocDataset::Open(test::SharedDataDir() + "/euroc_micro");
   ASSERT_TRUE(dataset.ok()) << dataset.status().message();
   const CameraCalibration& cam = dataset->calibration().cameras[0];

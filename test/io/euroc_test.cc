@@ -28,16 +28,12 @@ void WriteFile(const std::string& path, const std::string& text) {
 
 std::string MicroRoot() { return test::SharedDataDir() + "/euroc_micro"; }
 
-#define SKIP_WITHOUT_SHARED_DATA()                                                       \
-  if (!test::SharedDataAvailable()) {                                                    \
-    GTEST_SKIP() << "shared EuRoC data not found at " << test::SharedDataDir();          \
-  }
 
 // ---------------------------------------------------------------------------------------------
 // The real euroc_micro slice (numbers from /work/shared/data/README.md).
 
 TEST(EurocReal, OpensMicroSliceWithCountsAndCalibration) {
-  SKIP_WITHOUT_SHARED_DATA();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   auto dataset = EurocDataset::Open(MicroRoot());
   ASSERT_TRUE(dataset.ok()) << dataset.status().message();
   ASSERT_EQ(dataset->num_cameras(), 2);
@@ -101,7 +97,7 @@ TEST(EurocReal, OpensMicroSliceWithCountsAndCalibration) {
 }
 
 TEST(EurocReal, OpensMav0DirectlyAndSelectedCameras) {
-  SKIP_WITHOUT_SHARED_DATA();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   EurocOpenOptions options;
   options.cameras = {1};
   auto dataset = EurocDataset::Open(MicroRoot() + "/mav0", options);
@@ -119,7 +115,7 @@ TEST(EurocReal, OpensMav0DirectlyAndSelectedCameras) {
 }
 
 TEST(EurocReal, StreamMergesInTimeOrderImuFirstOnTies) {
-  SKIP_WITHOUT_SHARED_DATA();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   auto dataset = EurocDataset::Open(MicroRoot());
   ASSERT_TRUE(dataset.ok()) << dataset.status().message();
   EurocDataset::Stream stream = dataset->MakeStream();
@@ -163,14 +159,14 @@ TEST(EurocReal, StreamMergesInTimeOrderImuFirstOnTies) {
 }
 
 TEST(EurocReal, ReadsSensorYamlWithOpenCvHeader) {
-  SKIP_WITHOUT_SHARED_DATA();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   auto imu = ReadImuSensorYaml(MicroRoot() + "/mav0/imu0/sensor.yaml");
   ASSERT_TRUE(imu.ok()) << imu.status().message();
   EXPECT_EQ(imu->noise.gyro_noise_density, 1.6968e-04);
 }
 
 TEST(EurocReal, ReadsGroundTruthOfTheOnlineAlignmentSequence) {
-  SKIP_WITHOUT_SHARED_DATA();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   auto dataset = EurocDataset::Open(test::SharedDataDir() + "/kimera_online_alignment");
   ASSERT_TRUE(dataset.ok()) << dataset.status().message();
   EXPECT_EQ(dataset->num_cameras(), 0);

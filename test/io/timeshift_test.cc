@@ -185,7 +185,7 @@ TEST_F(TimeShift, RecordReaderChecksConsistency) {
 }
 
 TEST(TimeShiftReal, ShiftsTheMicroSlice) {
-  if (!test::SharedDataAvailable()) GTEST_SKIP() << "shared EuRoC data not found at " << test::SharedDataDir();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   const std::string out = test::MakeTempDir("timeshift_real");
   ASSERT_TRUE(ShiftCameraStamps(test::SharedDataDir() + "/euroc_micro", out, 20.0, 0).ok());
   auto shifted = EurocDataset::Open(out);

@@ -124,7 +124,7 @@ TEST(SimTrajectoryTest, PreintegratedIdealImuReproducesParametricPoses) {
 }
 
 TEST(SimTrajectoryTest, PreintegratedIdealImuReproducesGroundTruthSplinePoses) {
-  if (!test::SharedDataAvailable()) GTEST_SKIP() << "no shared data at " << test::SharedDataDir();
+  VIO_SKIP_WITHOUT_SHARED_DATA();
   SplineFitOptions options;
   options.start_s = 20.0;
   options.duration_s = 30.0;
