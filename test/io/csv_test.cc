@@ -89,5 +89,21 @@ TEST(Csv, FileReaderSkipsCommentsAndBlankLinesAndCountsLines) {
   EXPECT_EQ(RowProblem("f.csv", 3, "x", "bad"), "f.csv:3: x: bad");
 }
 
+TEST(ParseNumberList, ReadsCommaSeparatedFiniteNumbers) {
+  const StatusOr<std::vector<double>> numbers = ParseNumberList(" -100, 0 ,+50.5", "--time_shifts_ms");
+  ASSERT_TRUE(numbers.ok()) << numbers.status().message();
+  EXPECT_EQ(*numbers, (std::vector<double>{-100.0, 0.0, 50.5}));
+  EXPECT_TRUE(ParseNumberList("", "--x")->empty());
+}
+
+TEST(ParseNumberList, NamesTheFlagAndTheBadItem) {
+  for (const char* text : {"1,abc", "1,,2", "nan", "5ms"}) {
+    const StatusOr<std::vector<double>> numbers = ParseNumberList(text, "--time_shifts_ms");
+    ASSERT_FALSE(numbers.ok()) << text;
+    EXPECT_NE(numbers.status().message().find("--time_shifts_ms"), std::string::npos) << numbers.status().message();
+  }
+  EXPECT_NE(ParseNumberList("1,abc", "--x").status().message().find("'abc'"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace vio::io

@@ -16,6 +16,7 @@
 #include <glog/logging.h>
 
 #include "vio/eval/evaluate.h"
+#include "vio/io/csv.h"
 #include "vio/io/json.h"
 #include "vio/io/trajectory.h"
 
@@ -30,26 +31,6 @@ DEFINE_string(aligned_tum, "", "Write the aligned estimate (TUM) here, e.g. for 
 
 namespace {
 
-vio::StatusOr<std::vector<double>> ParseLengths(const std::string& text) {
-  std::vector<double> lengths;
-  std::stringstream stream(text);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    size_t used = 0;
-    double value = 0.0;
-    try {
-      value = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos) {
-      return vio::Status::Error("--rpe_lengths_m: '" + item + "' is not a number");
-    }
-    lengths.push_back(value);
-  }
-  return lengths;
-}
-
 vio::StatusOr<vio::eval::EvaluationOptions> OptionsFromFlags() {
   vio::eval::EvaluationOptions options;
   vio::StatusOr<vio::eval::AlignmentMode> mode = vio::eval::ParseAlignmentMode(FLAGS_align);
@@ -59,7 +40,7 @@ vio::StatusOr<vio::eval::EvaluationOptions> OptionsFromFlags() {
     return vio::Status::Error("--max_dt_ms: must be a non-negative number");
   }
   options.max_dt_ns = vio::SecondsToNs(FLAGS_max_dt_ms * 1e-3);
-  vio::StatusOr<std::vector<double>> lengths = ParseLengths(FLAGS_rpe_lengths_m);
+  vio::StatusOr<std::vector<double>> lengths = vio::io::ParseNumberList(FLAGS_rpe_lengths_m, "--rpe_lengths_m");
   if (!lengths.ok()) return lengths.status();
   options.rpe.lengths_m = *lengths;
   if (vio::Status status = options.Validate(); !status.ok()) return status;

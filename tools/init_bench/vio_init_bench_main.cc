@@ -23,8 +23,11 @@
 
 #include "vio/core/so3.h"
 #include "vio/frontend/feature_tracker.h"
+#include "vio/frontend/track_evaluation.h"
 #include "vio/initializer/initializer.h"
+#include "vio/io/csv.h"
 #include "vio/io/euroc.h"
+#include "vio/io/json.h"
 #include "vio/sim/output.h"
 
 DEFINE_string(dataset, "", "EuRoC ASL sequence root; comma-separated for several");
@@ -39,15 +42,6 @@ DEFINE_double(max_trans_err_m, 0.05, "success: extrinsic translation error below
 DEFINE_double(max_td_err_ms, 5.0, "success: time-offset error below (ms)");
 
 namespace {
-
-std::vector<std::string> Split(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  for (std::string item; std::getline(in, item, ',');) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
 
 struct Truth {
   vio::Pose T_b_c;
@@ -148,16 +142,13 @@ Row RunOnce(const vio::io::EurocDataset& data, const Truth& truth, const std::st
   return row;
 }
 
-double Median(std::vector<double> v) {
+/// Median of the finite values; NaN (written as null) when there are none.
+double FiniteMedian(std::vector<double> v) {
   v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
-  if (v.empty()) return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  return vio::Percentile(std::move(v), 0.5);
 }
 
-std::string Json(double x) { return std::isfinite(x) ? std::to_string(x) : "null"; }
-
-std::string Summary(const std::vector<const Row*>& rows) {
+vio::io::Json Summary(const std::vector<const Row*>& rows) {
   std::vector<double> t, rot, trans, td, scale, grav;
   int ok = 0;
   for (const Row* r : rows) {
@@ -170,12 +161,16 @@ std::string Summary(const std::vector<const Row*>& rows) {
     scale.push_back(r->scale_err_pct);
     grav.push_back(r->gravity_err_deg);
   }
-  std::ostringstream out;
-  out << "{\"runs\": " << rows.size() << ", \"success_rate\": " << Json(rows.empty() ? NAN : double(ok) / rows.size())
-      << ", \"time_to_init_s_median\": " << Json(Median(t)) << ", \"rot_err_deg\": " << Json(Median(rot))
-      << ", \"trans_err_m\": " << Json(Median(trans)) << ", \"td_err_ms\": " << Json(Median(td))
-      << ", \"scale_err_pct\": " << Json(Median(scale)) << ", \"gravity_err_deg\": " << Json(Median(grav)) << "}";
-  return out.str();
+  vio::io::Json summary = vio::io::Json::Object();
+  summary.Set("runs", rows.size())
+      .Set("success_rate", rows.empty() ? NAN : static_cast<double>(ok) / rows.size())
+      .Set("time_to_init_s_median", FiniteMedian(t))
+      .Set("rot_err_deg", FiniteMedian(rot))
+      .Set("trans_err_m", FiniteMedian(trans))
+      .Set("td_err_ms", FiniteMedian(td))
+      .Set("scale_err_pct", FiniteMedian(scale))
+      .Set("gravity_err_deg", FiniteMedian(grav));
+  return summary;
 }
 
 }  // namespace
@@ -191,7 +186,12 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(FLAGS_out);
   std::vector<Row> rows;
-  for (const std::string& root : Split(FLAGS_dataset)) {
+  const vio::StatusOr<std::vector<double>> shifts_ms = vio::io::ParseNumberList(FLAGS_time_shifts_ms, "--time_shifts_ms");
+  if (!shifts_ms.ok()) {
+    LOG(ERROR) << shifts_ms.status().message();
+    return 2;
+  }
+  for (const std::string& root : vio::io::SplitCsvLine(FLAGS_dataset, ',')) {
     vio::io::EurocOpenOptions open;
     open.mode = vio::io::ReadMode::kLenient;
     open.cameras = {0};
@@ -214,9 +214,9 @@ int main(int argc, char** argv) {
     }
     const double duration =
         vio::NsToSeconds(data->images(0).back().t_ns) - vio::NsToSeconds(data->images(0).front().t_ns);
-    for (const std::string& shift : Split(FLAGS_time_shifts_ms)) {
+    for (const double shift_ms : *shifts_ms) {
       for (double start = 0.0; start + 1.0 < duration; start += FLAGS_start_every_s) {
-        rows.push_back(RunOnce(*data, truth, root, std::stod(shift) * 1e-3, start));
+        rows.push_back(RunOnce(*data, truth, root, shift_ms * 1e-3, start));
         const Row& r = rows.back();
         LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason
                   << (r.success ? " success" : "") << " after " << r.data_s << " s";
@@ -236,12 +236,18 @@ int main(int argc, char** argv) {
     by_shift[r.shift_ms].push_back(&r);
     all.push_back(&r);
   }
-  std::ofstream json(FLAGS_out + "/summary.json");
-  json << "{\n  \"per_shift_ms\": {\n";
-  for (auto it = by_shift.begin(); it != by_shift.end(); ++it) {
-    json << "    \"" << it->first << "\": " << Summary(it->second) << (std::next(it) == by_shift.end() ? "\n" : ",\n");
+  vio::io::Json per_shift = vio::io::Json::Object();
+  for (const auto& [shift_ms, shift_rows] : by_shift) {
+    std::ostringstream key;
+    key << shift_ms;
+    per_shift.Set(key.str(), Summary(shift_rows));
   }
-  json << "  },\n  \"overall\": " << Summary(all) << "\n}\n";
-  LOG(INFO) << "overall: " << Summary(all);
+  vio::io::Json summary = vio::io::Json::Object();
+  summary.Set("per_shift_ms", std::move(per_shift)).Set("overall", Summary(all));
+  if (const vio::Status s = vio::io::WriteJsonFile(FLAGS_out + "/summary.json", summary); !s.ok()) {
+    LOG(ERROR) << s.message();
+    return 1;
+  }
+  LOG(INFO) << "overall: " << Summary(all).Dump(0);
   return 0;
 }

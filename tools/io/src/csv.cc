@@ -1,6 +1,7 @@
 #include "vio/io/csv.h"
 
 #include <cerrno>
+#include <cmath>
 #include <charconv>
 #include <cstring>
 
@@ -39,6 +40,19 @@ std::vector<std::string> SplitCsvLine(std::string_view line, char delimiter) {
     start = end + 1;
   }
   return fields;
+}
+
+StatusOr<std::vector<double>> ParseNumberList(std::string_view text, const std::string& what) {
+  std::vector<double> numbers;
+  if (Trim(text).empty()) return numbers;
+  for (const std::string& item : SplitCsvLine(text, ',')) {
+    double value = 0.0;
+    if (!ParseDouble(item, &value) || !std::isfinite(value)) {
+      return Status::Error(what + ": '" + item + "' is not a finite number");
+    }
+    numbers.push_back(value);
+  }
+  return numbers;
 }
 
 StatusOr<CsvFile> CsvFile::Open(const std::string& path, char delimiter) {

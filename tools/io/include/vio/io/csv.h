@@ -56,6 +56,10 @@ std::vector<std::string> SplitCsvLine(std::string_view line, char delimiter);
 bool ParseInt64(std::string_view text, std::int64_t* value);
 bool ParseDouble(std::string_view text, double* value);
 
+/// Finite numbers separated by commas, as command-line flags take them ("-100,0,50"); empty text
+/// gives an empty list. Errors name `what` (e.g. "--time_shifts_ms") and the bad item.
+StatusOr<std::vector<double>> ParseNumberList(std::string_view text, const std::string& what);
+
 /// Shortest decimal text that parses back to exactly `value`.
 std::string FormatDouble(double value);
 
