@@ -52,7 +52,7 @@ initializer:
   extrinsic_mode: unknown      # known | initial_guess | unknown (camera-IMU T_b_c)
   td_mode: estimate            # estimate | fixed (camera-IMU time offset)
   keyframes:
-    min_parallax_px: 30.0      # mean feature motion since the last keyframe that makes a new one
+    min_parallax_px: 50.0      # mean feature motion since the last keyframe that makes a new one
     min_tracked_features: 40   # fewer features in common with the last keyframe also makes one
     max_interval_s: 0.5        # ... and so does this much time (bounds IMU intervals when hovering)
     max_keyframes: 25          # window cap: the oldest keyframe leaves beyond it
@@ -65,10 +65,10 @@ initializer:
     min_triangulation_angle_deg: 1.0
     max_reprojection_error_px: 3.0  # PnP inlier threshold and post-BA outlier threshold
     min_pnp_inliers: 15
-    bundle_adjustment_iterations: 20
+    bundle_adjustment_iterations: 10
     max_tracks_per_keyframe: 100    # longest tracks first, bounds the cost per attempt
   gyro:
-    min_rotation_excitation: 0.1    # Yang & Shen: second-smallest singular value of the quaternion system
+    min_rotation_excitation: 0.05   # Yang & Shen: second-smallest singular value of the quaternion system
     robust_threshold_deg: 1.0       # pairs with a larger residual are down-weighted by 1/r
     camera_rotation_sigma_rad: 0.002  # SfM rotation noise per keyframe pair
     td_compensation_threshold_s: 0.001  # Huang VI-D: shift the stamps and re-align above this
@@ -77,13 +77,15 @@ initializer:
     max_gyro_bias_rad_s: 0.5
     huber_threshold: 3.0            # on the whitened rotation residual
     max_iterations: 30
+    joint_refinement_iterations: 5  # joint visual-gyroscope bundle adjustment after stage 1 (0 = off)
+    min_feature_sigma_px: 0.1       # floor of its feature noise (estimated robustly from the SfM residuals)
   inertial:
     gravity_magnitude: 9.81
     max_gravity_magnitude_error: 1.0  # stage 2 |g| tolerance (m/s^2)
     huber_threshold: 2.5              # keyframe-triplet outlier weights
     reweighting_iterations: 3
     refinement_iterations: 3          # stage 3 re-linearizations of gravity
-    max_translation_sigma_m: 0.03     # Yang & Shen: largest std of p_b_c before hand-off
+    max_translation_sigma_m: 0.02     # Yang & Shen: largest std of p_b_c before hand-off
     max_scale_relative_sigma: 0.02
     max_accel_bias: 0.5
     camera_position_sigma_relative: 0.001  # SfM position noise relative to the window extent
@@ -112,4 +114,41 @@ backend:
     # prior's rows. Numerical zeros (e.g. the yaw/position gauge of VIO) are ~1e-16 of the
     # largest; genuine information lies well above the default.
     relative_eigenvalue_threshold: 1.0e-10
-
+  estimator:
+    # --- Window: window_size keyframes plus the newest frame ---
+    window_size: 10                  # keyframes in the sliding window
+    keyframe_parallax_px: 20.0       # second-newest is a keyframe at this mean feature motion vs the third-newest
+    keyframe_min_common_features: 20 # ... or when it shares fewer features with it
+    # --- Online calibration ---
+    estimate_extrinsic: true         # false: T_b_c stays at the initializer's value
+    estimate_td: true                # false: td stays at the initializer's value
+    calibration_prior_from_initializer: true  # prior on T_b_c and td from the initializer's covariances
+    reprojection_model: imu_interpolation  # imu_interpolation (Huang eq. 20) | feature_velocity (VINS-Mono)
+    # --- Landmarks (inverse depth in the first observing state) ---
+    min_observations: 3              # states that must see a triangulated landmark before it is used
+    min_triangulation_angle_deg: 1.0 # largest ray angle needed to triangulate
+    min_depth_m: 0.1                 # landmarks nearer / farther than these are dropped
+    max_depth_m: 50.0
+    max_landmarks: 200               # per solve, longest tracks first (<= 0: all)
+    # --- Measurement model ---
+    pixel_sigma: 1.0                 # feature position std (pixels)
+    robust_loss: huber               # huber | cauchy
+    loss_scale_px: 2.0               # reprojection residuals beyond this are down-weighted
+    outlier_threshold_px: 3.0        # observations above this after a solve are removed
+    # --- Solver (bounded: per frame) ---
+    max_num_iterations: 8
+    max_solver_time_s: 0.04          # wall-clock cap per solve (s)
+    function_tolerance: 0.001        # stop when an iteration lowers the cost by less than this fraction
+    num_threads: 1
+    reintegrate_gyro_bias_change: 0.01   # rad/s: re-integrate preintegrations beyond this bias change
+    reintegrate_accel_bias_change: 0.1   # m/s^2
+    # --- Failure detection (then status failed; Reset() and re-initialize) ---
+    min_tracked_landmarks: 15        # fewer used landmarks in the newest frame is a weak frame ...
+    max_weak_frames: 3               # ... and more weak frames in a row than this fail
+    max_gyro_bias: 1.0               # rad/s
+    max_accel_bias: 2.5              # m/s^2
+    max_position_jump_m: 1.0         # change of the previous newest state in one solve
+    max_rotation_jump_deg: 30.0
+    max_velocity_jump_m_s: 2.0
+    max_imu_gap_s: 0.05              # longer gaps between IMU samples fail
+    max_imu_buffer_s: 30.0           # IMU kept before Start()

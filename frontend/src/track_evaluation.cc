@@ -1,11 +1,10 @@
 #include "vio/frontend/track_evaluation.h"
 
-#include <algorithm>
 #include <cmath>
-#include <limits>
 #include <numeric>
 
 #include "vio/core/so3.h"
+#include "vio/core/stats.h"
 
 namespace vio {
 namespace {
@@ -65,29 +64,6 @@ void AccumulateTrackGeometryErrors(const TrackedFrame& a, const TrackedFrame& b,
   }
 }
 
-}  // namespace vio
-
-namespace vio {
-
-std::optional<Pose> InterpolatePose(const std::vector<double>& times, const std::vector<Pose>& poses, double t) {
-  if (times.empty() || times.size() != poses.size() || t < times.front() || t > times.back()) return std::nullopt;
-  const auto upper = std::upper_bound(times.begin(), times.end(), t);
-  if (upper == times.end()) return poses.back();
-  const size_t i1 = static_cast<size_t>(upper - times.begin());
-  const size_t i0 = i1 - 1;
-  const double alpha = (t - times[i0]) / (times[i1] - times[i0]);
-  return se3::InterpolateSo3xR3(poses[i0], poses[i1], alpha);
-}
-
-double Percentile(std::vector<double> values, double q) {
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(values.begin(), values.end());
-  const double pos = std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  const size_t hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (pos - static_cast<double>(lo)) * (values[hi] - values[lo]);
-}
-
 void TrackSequenceStats::Add(const TrackedFrame& frame, const std::optional<Pose>& T_w_c) {
   ++frames_;
   features_ += static_cast<long long>(frame.features.size());
@@ -113,16 +89,16 @@ TrackSequenceSummary TrackSequenceStats::Summary() const {
   for (const auto& entry : track_lengths_) lengths.push_back(entry.second);
   if (!lengths.empty()) {
     out.track_length_mean = std::accumulate(lengths.begin(), lengths.end(), 0.0) / lengths.size();
-    out.track_length_median = Percentile(lengths, 0.5);
+    out.track_length_median = Median(lengths);
   }
   if (ransac_candidates_ > 0) out.ransac_reject_ratio = static_cast<double>(ransac_rejected_) / ransac_candidates_;
   if (fb_candidates_ > 0) out.fb_reject_ratio = static_cast<double>(fb_rejected_) / fb_candidates_;
   if (!errors_.epipolar_px.empty()) {
-    out.epipolar_error_px_median = Percentile(errors_.epipolar_px, 0.5);
+    out.epipolar_error_px_median = Median(errors_.epipolar_px);
     out.epipolar_error_px_p95 = Percentile(errors_.epipolar_px, 0.95);
   }
-  if (!errors_.rotation_only_px.empty()) out.rotation_only_error_px_median = Percentile(errors_.rotation_only_px, 0.5);
-  if (!errors_.baseline_m.empty()) out.baseline_m_median = Percentile(errors_.baseline_m, 0.5);
+  if (!errors_.rotation_only_px.empty()) out.rotation_only_error_px_median = Median(errors_.rotation_only_px);
+  if (!errors_.baseline_m.empty()) out.baseline_m_median = Median(errors_.baseline_m);
   return out;
 }
 

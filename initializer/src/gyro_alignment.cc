@@ -11,6 +11,7 @@
 #include "vio/core/so3.h"
 #include "vio/core/time.h"
 #include "vio/initializer/gyro_rotation_factor.h"
+#include "reprojection_error.h"
 
 namespace vio {
 namespace {
@@ -170,6 +171,25 @@ Eigen::Matrix<double, 7, 7> Covariance(const std::vector<PairData>& pairs, const
   return cov;
 }
 
+// Per-axis standard deviation of the SfM's reprojection errors (normalized units) from their
+// median norm (1.1774 sigma for a 2-D Gaussian), at least `floor`: tracked features have heavy
+// tails (drifting tracks), which a least-squares fit would follow.
+double RobustFeatureSigma(const std::vector<TrackedFrame>& frames, const SfmResult& sfm, double floor) {
+  constexpr double kMedianNormPerSigma = 1.1774;
+  std::vector<double> norms;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const Pose T_c_c0 = sfm.keyframes[k].T_c0_c.Inverse();
+    for (const FeatureObservation& f : frames[k].features) {
+      const auto point = sfm.points_c0.find(f.id);
+      if (point == sfm.points_c0.end()) continue;
+      norms.push_back(((T_c_c0 * point->second).hnormalized() - f.normalized).norm());
+    }
+  }
+  if (norms.empty()) return floor;
+  std::nth_element(norms.begin(), norms.begin() + norms.size() / 2, norms.end());
+  return std::max(floor, norms[norms.size() / 2] / kMedianNormPerSigma);
+}
+
 }  // namespace
 
 StatusOr<std::vector<ImuPreintegration>> PreintegrateKeyframes(const std::vector<CameraKeyframe>& keyframes,
@@ -326,6 +346,110 @@ GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes,
     return fail(InitFailure::kTimeOffsetImplausible, "|td| = " + std::to_string(std::abs(result.td)) + " s");
   }
   return result;
+}
+
+VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& frames, const SfmResult& sfm,
+                                               const GyroAlignmentResult& stage1, const std::vector<ImuSample>& imu,
+                                               const ImuNoise& noise, double focal_length_px,
+                                               const GyroAlignmentOptions& options, const GyroAlignmentGuess& guess) {
+  VisualGyroRefinement out;
+  const int n = static_cast<int>(sfm.keyframes.size());
+  if (n < 2 || static_cast<int>(frames.size()) != n || stage1.num_keyframes < 2) return out;
+  // Camera-from-c0 poses (the SfM's bundle-adjustment parameterization) and the points.
+  std::vector<Eigen::Matrix<double, 7, 1>> poses(n);
+  for (int k = 0; k < n; ++k) {
+    const Pose T_c_c0 = sfm.keyframes[k].T_c0_c.Inverse();
+    poses[k] << T_c_c0.q().coeffs(), T_c_c0.p();
+  }
+  std::map<FeatureId, Eigen::Vector3d> points = sfm.points_c0;
+  double q_b_c[4] = {stage1.q_b_c.x(), stage1.q_b_c.y(), stage1.q_b_c.z(), stage1.q_b_c.w()};
+  double dtd = 0.0;
+  double bg[3] = {stage1.bg.x(), stage1.bg.y(), stage1.bg.z()};
+
+  ceres::Problem problem;
+  const double sigma = RobustFeatureSigma(frames, sfm, options.min_feature_sigma_px / focal_length_px);
+  int num_observations = 0;
+  for (int k = 0; k < n; ++k) {
+    for (const FeatureObservation& f : frames[k].features) {
+      const auto point = points.find(f.id);
+      if (point == points.end()) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::ReprojectionError, 2, 4, 3, 3>(
+                                   new internal::ReprojectionError(f.normalized, sigma)),
+                               new ceres::CauchyLoss(options.huber_threshold), poses[k].data(),
+                               poses[k].data() + 4, point->second.data());
+      ++num_observations;
+    }
+  }
+  // Rotation residuals at stage 1's compensated stamps and bias.
+  const std::vector<CameraKeyframe> used(sfm.keyframes.begin() + stage1.first_keyframe,
+                                         sfm.keyframes.begin() + stage1.first_keyframe + stage1.num_keyframes);
+  const StatusOr<std::vector<ImuPreintegration>> pims =
+      PreintegrateKeyframes(used, imu, stage1.td, noise, stage1.bg, Eigen::Vector3d::Zero());
+  if (!pims.ok() || num_observations == 0) return out;
+  const std::vector<PairData> pairs = MakePairs(used, CameraAngularRates(used), *pims, 0.0);
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const int i = stage1.first_keyframe + static_cast<int>(k);
+    problem.AddResidualBlock(new VisualGyroRotationFactor(pairs[k].measurement, pairs[k].sqrt_information),
+                             new ceres::HuberLoss(options.huber_threshold), poses[i].data(), poses[i + 1].data(),
+                             q_b_c, &dtd, bg);
+  }
+  if (guess.bg_prior_sigma > 0.0) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(
+                                 new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
+                             nullptr, bg);
+  }
+  for (int k = 0; k < n; ++k) {
+    if (!problem.HasParameterBlock(poses[k].data())) continue;
+    problem.SetManifold(poses[k].data(), new RightQuaternionManifold());
+  }
+  // The first camera fixes the gauge; the scale stays free (see the SfM's bundle adjustment).
+  problem.SetParameterBlockConstant(poses[0].data());
+  problem.SetParameterBlockConstant(poses[0].data() + 4);
+  problem.SetManifold(q_b_c, new RightQuaternionManifold());
+  if (!guess.estimate_rotation) problem.SetParameterBlockConstant(q_b_c);
+  if (!guess.estimate_td) problem.SetParameterBlockConstant(&dtd);
+
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_SCHUR;
+  solver_options.max_num_iterations = options.joint_refinement_iterations;
+  // The reprojection errors dominate the cost; the extrinsic rotation moves it little.
+  solver_options.function_tolerance = 1e-12;
+  solver_options.num_threads = 1;
+  solver_options.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  if (!summary.IsSolutionUsable()) return out;
+
+  // Back to T_c0_c with the reference baseline as unit, as the SfM hands it over.
+  std::vector<Pose> T_c0_c(n);
+  for (int k = 0; k < n; ++k) {
+    T_c0_c[k] = Pose(Eigen::Quaterniond(poses[k].head<4>()).normalized(), poses[k].tail<3>()).Inverse();
+  }
+  const double baseline = T_c0_c[sfm.reference_keyframe].p().norm();
+  if (!(baseline > 0.0)) return out;
+  out.keyframes.resize(n);
+  for (int k = 0; k < n; ++k) {
+    out.keyframes[k].t_cam = sfm.keyframes[k].t_cam;
+    out.keyframes[k].T_c0_c = Pose(T_c0_c[k].q(), T_c0_c[k].p() / baseline);
+  }
+  for (const auto& [id, p] : points) out.points_c0[id] = p / baseline;
+  out.q_b_c = Eigen::Quaterniond(q_b_c[3], q_b_c[0], q_b_c[1], q_b_c[2]).normalized();
+  out.td = stage1.td + dtd;
+  out.bg = Eigen::Vector3d(bg[0], bg[1], bg[2]);
+  double sum_sq = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const Pose T_c_c0 = T_c0_c[k].Inverse();
+    for (const FeatureObservation& f : frames[k].features) {
+      const auto point = points.find(f.id);
+      if (point == points.end()) continue;
+      const Eigen::Vector3d pc = T_c_c0 * point->second;
+      sum_sq += (pc.hnormalized() - f.normalized).squaredNorm();
+    }
+  }
+  out.reprojection_rms_px = focal_length_px * std::sqrt(sum_sq / num_observations);
+  out.iterations = static_cast<int>(summary.iterations.size());
+  out.usable = true;
+  return out;
 }
 
 }  // namespace vio

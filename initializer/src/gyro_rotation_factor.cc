@@ -49,6 +49,8 @@ Eigen::Vector3d EvaluateGyroRotationResidual(const GyroRotationMeasurement& m, c
     jacobians->d_td = jr_inv * X * (N.transpose() * m.omega_ci - m.omega_cj);
     // bg + e:  A' = Exp(u - J_bg e) dR_bar^T = Exp(-Jl(u) J_bg e) A,  E' = E Exp(-E^T Jl(u) J_bg e).
     jacobians->d_bg = -jr_inv * E.transpose() * so3::LeftJacobian(u) * m.dR_dbg;
+    // R_ci_cj Exp(psi):  M' = M Exp(Q^T psi) with Q = Exp(-w_j dtd),  E' = E Exp(X Q^T psi).
+    jacobians->d_camera = jr_inv * X * so3::Exp(m.omega_cj * dtd);
   }
   return r;
 }
@@ -109,6 +111,46 @@ bool GyroRotationFactor::Evaluate(double const* const* parameters, double* resid
   }
   if (jacobians[2] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> j(jacobians[2]);
+    j = sqrt_information_ * J.d_bg;
+  }
+  return true;
+}
+
+bool VisualGyroRotationFactor::Evaluate(double const* const* parameters, double* residuals,
+                                        double** jacobians) const {
+  const Eigen::Quaterniond q_ci_c0 = Eigen::Map<const Eigen::Quaterniond>(parameters[0]).normalized();
+  const Eigen::Quaterniond q_cj_c0 = Eigen::Map<const Eigen::Quaterniond>(parameters[1]).normalized();
+  const Eigen::Quaterniond q_b_c = Eigen::Map<const Eigen::Quaterniond>(parameters[2]).normalized();
+  const double dtd = parameters[3][0];
+  const Eigen::Map<const Eigen::Vector3d> bg(parameters[4]);
+  GyroRotationMeasurement m = measurement_;
+  m.q_ci_cj = q_ci_c0 * q_cj_c0.conjugate();
+  GyroRotationJacobians J;
+  const bool want_jacobians = jacobians != nullptr;
+  const Eigen::Vector3d r = EvaluateGyroRotationResidual(m, q_b_c, dtd, bg, want_jacobians ? &J : nullptr);
+  Eigen::Map<Eigen::Vector3d> residual(residuals);
+  residual = sqrt_information_ * r;
+  if (!want_jacobians) return true;
+  // R_ci_c0 Exp(phi_i) R_cj_c0^T = R_ci_cj Exp(R_cj_c0 phi_i); R_ci_c0 (R_cj_c0 Exp(phi_j))^T = R_ci_cj Exp(-R_cj_c0 phi_j).
+  const Eigen::Matrix3d d_phi_i = sqrt_information_ * J.d_camera * q_cj_c0.toRotationMatrix();
+  if (jacobians[0] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> j(jacobians[0]);
+    j = d_phi_i * RightQuaternionPlusJacobianPseudoInverse(q_ci_c0);
+  }
+  if (jacobians[1] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> j(jacobians[1]);
+    j = -d_phi_i * RightQuaternionPlusJacobianPseudoInverse(q_cj_c0);
+  }
+  if (jacobians[2] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> j(jacobians[2]);
+    j = sqrt_information_ * J.d_rotation * RightQuaternionPlusJacobianPseudoInverse(q_b_c);
+  }
+  if (jacobians[3] != nullptr) {
+    Eigen::Map<Eigen::Vector3d> j(jacobians[3]);
+    j = sqrt_information_ * J.d_td;
+  }
+  if (jacobians[4] != nullptr) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> j(jacobians[4]);
     j = sqrt_information_ * J.d_bg;
   }
   return true;

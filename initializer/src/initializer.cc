@@ -46,6 +46,10 @@ Status CheckFrame(const TrackedFrame& frame, const std::optional<double>& last_t
   return Status::Ok();
 }
 
+bool ImuCovers(const std::vector<ImuSample>& imu, double t) {
+  return !imu.empty() && imu.front().t <= t && imu.back().t >= t;
+}
+
 double MaxStd(const Eigen::Vector3d& sum, const Eigen::Vector3d& sq_sum, int n) {
   const Eigen::Vector3d mean = sum / n;
   const Eigen::Vector3d var = (sq_sum / n - mean.cwiseProduct(mean)).cwiseMax(0.0);
@@ -286,14 +290,47 @@ void Initializer::Attempt() {
     guess.bg = result_.static_prior->bg;
     guess.bg_prior_sigma = std::hypot(result_.static_prior->bg_sigma.maxCoeff(), options_.static_start.gyro_bias_prior_sigma);
   }
-  const GyroAlignmentResult gyro = AlignGyroscope(sfm.keyframes, imu_, sensors_.imu_noise, options_.gyro, guess);
+  GyroAlignmentResult gyro = AlignGyroscope(sfm.keyframes, imu_, sensors_.imu_noise, options_.gyro, guess);
   times.gyro_ms = MillisecondsSince(stage);
   if (gyro.failure != InitFailure::kNone) return finish(gyro.failure, "stage 1: " + gyro.message);
 
-  // Stage 2, on the keyframes stage 1 could use, preintegrated at the compensated stamps.
+  // Joint visual-gyroscope adjustment, then stage 1 again on its poses (for the covariance and a
+  // last compensation); a failed refinement keeps the vision-only poses.
   stage = Clock::now();
-  const std::vector<CameraKeyframe> keyframes(sfm.keyframes.begin() + gyro.first_keyframe,
-                                              sfm.keyframes.begin() + gyro.first_keyframe + gyro.num_keyframes);
+  std::vector<CameraKeyframe> all_keyframes = sfm.keyframes;
+  std::map<FeatureId, Eigen::Vector3d> points_c0 = sfm.points_c0;
+  if (options_.gyro.joint_refinement_iterations > 0) {
+    const VisualGyroRefinement joint = RefineWithVisualGyroscope(window_, sfm, gyro, imu_, sensors_.imu_noise,
+                                                                 sensors_.focal_length_px, options_.gyro, guess);
+    if (joint.usable) {
+      GyroAlignmentGuess refined_guess = guess;
+      refined_guess.q_b_c = joint.q_b_c;
+      refined_guess.td = joint.td;
+      refined_guess.bg = joint.bg;
+      refined_guess.use_linear_rotation = false;
+      GyroAlignmentResult refined =
+          AlignGyroscope(joint.keyframes, imu_, sensors_.imu_noise, options_.gyro, refined_guess);
+      if (refined.failure == InitFailure::kNone) {
+        gyro = std::move(refined);
+        all_keyframes = joint.keyframes;
+        points_c0 = joint.points_c0;
+      }
+    }
+  }
+  times.joint_ms = MillisecondsSince(stage);
+
+  // Stage 2, on the keyframes stage 1 could use, preintegrated at the compensated stamps. Stage 1
+  // checked the IMU coverage before its last sub-threshold increment: the newest keyframe may lack
+  // IMU at the final time offset.
+  stage = Clock::now();
+  int first = gyro.first_keyframe;
+  int last = gyro.first_keyframe + gyro.num_keyframes - 1;
+  while (first <= last && !ImuCovers(imu_, CameraToImuTime(all_keyframes[first].t_cam, gyro.td))) ++first;
+  while (last >= first && !ImuCovers(imu_, CameraToImuTime(all_keyframes[last].t_cam, gyro.td))) --last;
+  if (last - first + 1 < 3) {
+    return finish(InitFailure::kNotEnoughImu, "IMU does not cover 3 keyframes at td = " + std::to_string(gyro.td) + " s");
+  }
+  const std::vector<CameraKeyframe> keyframes(all_keyframes.begin() + first, all_keyframes.begin() + last + 1);
   StatusOr<std::vector<ImuPreintegration>> pims =
       PreintegrateKeyframes(keyframes, imu_, gyro.td, sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
   if (!pims.ok()) return finish(InitFailure::kNotEnoughImu, pims.status().message());
@@ -354,7 +391,7 @@ void Initializer::Attempt() {
     state.v_w_b = estimate.q_w_c0 * velocities[k];
     estimate.keyframes.push_back(state);
   }
-  for (const auto& [id, p] : sfm.points_c0) estimate.points_w[id] = estimate.q_w_c0 * (s3.scale * p - p_c0_b0);
+  for (const auto& [id, p] : points_c0) estimate.points_w[id] = estimate.q_w_c0 * (s3.scale * p - p_c0_b0);
   estimate.R_b_c_covariance = gyro.covariance.topLeftCorner<3, 3>();
   estimate.td_variance = gyro.covariance(3, 3);
   estimate.bg_covariance = gyro.covariance.bottomRightCorner<3, 3>();

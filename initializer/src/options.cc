@@ -120,7 +120,9 @@ Status GyroAlignmentOptions::Validate() const {
                Positive("td_compensation_threshold_s", td_compensation_threshold_s),
                AtLeast("max_td_compensations", max_td_compensations, 0), Positive("max_abs_td_s", max_abs_td_s),
                Positive("max_gyro_bias_rad_s", max_gyro_bias_rad_s), Positive("huber_threshold", huber_threshold),
-               AtLeast("max_iterations", max_iterations, 1));
+               AtLeast("max_iterations", max_iterations, 1),
+               AtLeast("joint_refinement_iterations", joint_refinement_iterations, 0),
+               Positive("min_feature_sigma_px", min_feature_sigma_px));
 }
 
 Status InertialAlignmentOptions::Validate() const {

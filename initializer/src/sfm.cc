@@ -11,6 +11,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
+#include "reprojection_error.h"
+
 namespace vio {
 namespace {
 
@@ -289,21 +291,6 @@ std::optional<CameraFromC0> RelativePose(const Tracks& tracks, const PairMatches
   return chosen;
 }
 
-struct ReprojectionError {
-  explicit ReprojectionError(const Eigen::Vector2d& xy) : xy_(xy) {}
-  template <typename T>
-  bool operator()(const T* q, const T* t, const T* p, T* residual) const {
-    const Eigen::Map<const Eigen::Quaternion<T>> rotation(q);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> translation(t);
-    const Eigen::Map<const Eigen::Matrix<T, 3, 1>> point(p);
-    const Eigen::Matrix<T, 3, 1> pc = rotation * point + translation;
-    residual[0] = pc.x() / pc.z() - T(xy_.x());
-    residual[1] = pc.y() / pc.z() - T(xy_.y());
-    return true;
-  }
-  Eigen::Vector2d xy_;
-};
-
 // First pose fixed. The scale gauge is left free (Levenberg-Marquardt's damping keeps it put and the
 // result is rescaled to a unit reference baseline afterwards): fixing it with a sphere manifold on
 // one translation breaks the uniform 3-dimensional tangent blocks that Ceres' specialised Schur
@@ -318,8 +305,8 @@ void BundleAdjust(const Tracks& tracks, std::vector<CameraFromC0>& poses, std::m
   std::map<FeatureId, Eigen::Vector3d> refined = points;
   for (auto& [id, p] : refined) {
     for (const Observation& o : tracks.at(id)) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionError, 2, 4, 3, 3>(
-                                   new ReprojectionError(o.xy)),
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::ReprojectionError, 2, 4, 3, 3>(
+                                   new internal::ReprojectionError(o.xy, 1.0)),
                                new ceres::HuberLoss(huber), params[o.keyframe].data(),
                                params[o.keyframe].data() + 4, p.data());
     }

@@ -14,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "test_util.h"
+#include "vio/core/pose_interpolation.h"
 #include "vio/frontend/feature_tracker.h"
 #include "vio/frontend/track_evaluation.h"
 #include "vio/io/euroc.h"

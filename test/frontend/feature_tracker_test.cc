@@ -11,8 +11,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "vio/core/so3.h"
+#include "vio/core/stats.h"
 #include "vio/frontend/parallax.h"
-#include "vio/frontend/track_evaluation.h"
 
 namespace vio {
 namespace {

@@ -16,8 +16,8 @@
 #include <gtest/gtest.h>
 
 #include "test_util.h"
+#include "vio/core/stats.h"
 #include "vio/frontend/feature_tracker.h"
-#include "vio/frontend/track_evaluation.h"
 #include "vio/sim/simulator.h"
 
 namespace vio {

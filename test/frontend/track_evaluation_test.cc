@@ -59,24 +59,6 @@ TEST(TrackEvaluation, RotationOnlyErrorOfPureRotation) {
   EXPECT_FALSE(RotationOnlyErrorPx(x_a, x_b, flip, kFx, kFy).has_value());
 }
 
-TEST(TrackEvaluation, InterpolatePoseAndPercentile) {
-  const std::vector<double> times = {1.0, 2.0};
-  const std::vector<Pose> poses = {Pose(), Pose(so3::ExpQuaternion(Eigen::Vector3d(0, 0, 0.4)),
-                                            Eigen::Vector3d(2.0, 0.0, 0.0))};
-  const auto mid = InterpolatePose(times, poses, 1.5);
-  ASSERT_TRUE(mid.has_value());
-  EXPECT_NEAR(mid->p().x(), 1.0, 1e-12);
-  EXPECT_NEAR(so3::Log(mid->q()).z(), 0.2, 1e-12);
-  EXPECT_FALSE(InterpolatePose(times, poses, 0.99).has_value());
-  EXPECT_FALSE(InterpolatePose(times, poses, 2.01).has_value());
-  EXPECT_TRUE(InterpolatePose(times, poses, 2.0).has_value());
-
-  EXPECT_TRUE(std::isnan(Percentile({}, 0.5)));
-  EXPECT_DOUBLE_EQ(Percentile({3.0, 1.0, 2.0}, 0.5), 2.0);
-  EXPECT_DOUBLE_EQ(Percentile({1.0, 2.0}, 0.5), 1.5);
-  EXPECT_DOUBLE_EQ(Percentile({1.0, 2.0, 7.0}, 1.0), 7.0);
-}
-
 TrackedFrame MakeFrame(double t, const std::vector<std::pair<FeatureId, Eigen::Vector2d>>& features, int length) {
   TrackedFrame frame;
   frame.t = t;

@@ -21,22 +21,6 @@ namespace {
 using test::AngleDeg;
 using test::RotationErrorDeg;
 
-TrackedFrame ToTrackedFrame(const sim::SimulatedSequence& seq, const sim::FeatureFrame& frame,
-                            const CameraModel& camera, bool noisy) {
-  TrackedFrame out;
-  out.t = seq.ToSeconds(frame.t_ns);
-  for (const sim::FeatureObservation& o : frame.obs) {
-    FeatureObservation f;
-    f.id = o.landmark_id;
-    f.pixel = noisy ? o.uv_noisy : o.uv_ideal;
-    if (!camera.PixelToNormalized(f.pixel, &f.normalized)) continue;
-    out.features.push_back(f);
-  }
-  std::sort(out.features.begin(), out.features.end(),
-            [](const FeatureObservation& a, const FeatureObservation& b) { return a.id < b.id; });
-  return out;
-}
-
 struct RunOutcome {
   InitResult result;
   double t_start = 0.0;
@@ -66,7 +50,7 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, con
       }
       ++next_imu;
     }
-    EXPECT_TRUE(init->AddFrame(ToTrackedFrame(seq, *frame, *camera, noisy)).ok());
+    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, noisy ? sim::PixelSource::kNoisy : sim::PixelSource::kIdeal)).ok());
     if (init->done()) break;
   }
   outcome.result = init->result();
@@ -88,41 +72,71 @@ InitializerOptions TestOptions() {
 
 class HuangProtocol : public ::testing::TestWithParam<PipelineCase> {};
 
+struct HandOffErrors {
+  double rot_deg = 0.0, td_ms = 0.0, trans_m = 0.0, scale_pct = 0.0, gravity_deg = 0.0;
+};
+
+HandOffErrors Errors(const sim::SimulatedSequence& seq, const InitResult& r, const char* label) {
+  const InitEstimate& e = *r.estimate;
+  const CameraCalibration& cam = seq.truth.cameras[0];
+  HandOffErrors out;
+  out.rot_deg = RotationErrorDeg(e.T_b_c.q(), cam.T_b_c.q());
+  out.td_ms = std::abs(e.td - cam.td) * 1e3;
+  out.trans_m = (e.T_b_c.p() - cam.T_b_c.p()).norm();
+  // Scale: metric keyframe distances against the truth.
+  const KeyframeState& first = e.keyframes.front();
+  const KeyframeState& last = e.keyframes.back();
+  const Eigen::Vector3d p0 = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b.p();
+  const Eigen::Vector3d p1 = seq.trajectory->Evaluate(last.t_cam + cam.td).T_w_b.p();
+  out.scale_pct = std::abs((last.T_w_b.p() - first.T_w_b.p()).norm() / (p1 - p0).norm() - 1.0) * 100.0;
+  // Gravity: the estimated world z against the true one, seen from the first body frame.
+  const Pose T_w_b0_true = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b;
+  out.gravity_deg = AngleDeg(first.T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ(),
+                             T_w_b0_true.q().conjugate() * Eigen::Vector3d::UnitZ());
+  std::printf("%s td %+.3f: %.2f s data, %d kf, %.1f ms (sfm %.1f, gyro %.1f, joint %.1f, lin %.1f, ref %.1f): "
+              "rot %.3f deg, td %.3f ms, p %.4f m, scale %.2f %%, g %.3f deg, bg %.4f, ba %.4f\n",
+              label, cam.td, r.data_time_s, r.num_keyframes, r.last_attempt_times.total_ms, r.last_attempt_times.sfm_ms,
+              r.last_attempt_times.gyro_ms, r.last_attempt_times.joint_ms, r.last_attempt_times.linear_ms,
+              r.last_attempt_times.refine_ms, out.rot_deg, out.td_ms, out.trans_m, out.scale_pct, out.gravity_deg,
+              (e.bg - seq.bg0).norm(), (e.ba - seq.ba0).norm());
+  return out;
+}
+
 // Ideal feature positions: checks the chaining of the stages (keyframes, SfM gauge, compensation,
-// world alignment) without the SfM's noise sensitivity (see the noisy test below).
+// world alignment) without the SfM's noise sensitivity (see the noisy tests below).
 TEST_P(HuangProtocol, InitializesWithCalibrationFromIdealTracks) {
   const PipelineCase c = GetParam();
   const sim::SimulatedSequence seq = test::HuangSequence(c.td, c.seed);
   const RunOutcome run = RunInitializer(seq, 1.0, TestOptions(), false);
   const InitResult& r = run.result;
   ASSERT_EQ(r.status, InitStatus::kSucceeded) << ToString(r.reason) << ": " << r.message;
-  const InitEstimate& e = *r.estimate;
-  const CameraCalibration& cam = seq.truth.cameras[0];
-  const double rot_err = RotationErrorDeg(e.T_b_c.q(), cam.T_b_c.q());
-  const double td_err_ms = std::abs(e.td - cam.td) * 1e3;
-  const double trans_err = (e.T_b_c.p() - cam.T_b_c.p()).norm();
-  // Scale: metric keyframe distances against the truth.
-  const KeyframeState& first = e.keyframes.front();
-  const KeyframeState& last = e.keyframes.back();
-  const Eigen::Vector3d p0 = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b.p();
-  const Eigen::Vector3d p1 = seq.trajectory->Evaluate(last.t_cam + cam.td).T_w_b.p();
-  const double scale_err_pct = std::abs((last.T_w_b.p() - first.T_w_b.p()).norm() / (p1 - p0).norm() - 1.0) * 100.0;
-  // Gravity: the estimated world z against the true one, seen from the first body frame.
-  const Pose T_w_b0_true = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b;
-  const double grav_err = AngleDeg(first.T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ(),
-                                   T_w_b0_true.q().conjugate() * Eigen::Vector3d::UnitZ());
-  std::printf("td %+.3f seed %lu: %.2f s data, %d kf, %.1f ms (sfm %.1f, gyro %.1f, lin %.1f, ref %.1f): rot %.3f deg, "
-              "td %.3f ms, p %.4f m, scale %.2f %%, g %.3f deg, bg %.4f, ba %.4f\n",
-              c.td, static_cast<unsigned long>(c.seed), r.data_time_s, r.num_keyframes, r.last_attempt_times.total_ms,
-              r.last_attempt_times.sfm_ms, r.last_attempt_times.gyro_ms, r.last_attempt_times.linear_ms,
-              r.last_attempt_times.refine_ms, rot_err, td_err_ms, trans_err, scale_err_pct, grav_err,
-              (e.bg - seq.bg0).norm(), (e.ba - seq.ba0).norm());
-  EXPECT_LT(rot_err, 0.15);
-  EXPECT_LT(td_err_ms, 1.0);
-  EXPECT_LT(trans_err, 0.03);
-  EXPECT_LT(scale_err_pct, 1.0);
-  EXPECT_LT(grav_err, 0.5);
+  const HandOffErrors e = Errors(seq, r, "ideal");
+  EXPECT_LT(e.rot_deg, 0.15);
+  EXPECT_LT(e.td_ms, 1.0);
+  EXPECT_LT(e.trans_m, 0.03);
+  EXPECT_LT(e.scale_pct, 1.0);
+  EXPECT_LT(e.gravity_deg, 0.5);
   EXPECT_LT(r.data_time_s, 15.0);
+}
+
+// Tracks as the frontend delivers them on rendered images (150 per frame, 0.3 px): the joint
+// visual-gyroscope adjustment must bring the calibration within Huang et al.'s targets.
+class HuangProtocolRealistic : public ::testing::TestWithParam<PipelineCase> {};
+
+TEST_P(HuangProtocolRealistic, InitializesWithCalibrationFromRealisticTracks) {
+  const PipelineCase c = GetParam();
+  const sim::SimulatedSequence seq = test::RealisticTrackSequence(c.td, c.seed);
+  const RunOutcome run = RunInitializer(seq, 1.0, TestOptions(), true);
+  const InitResult& r = run.result;
+  ASSERT_EQ(r.status, InitStatus::kSucceeded) << ToString(r.reason) << ": " << r.message;
+  const HandOffErrors e = Errors(seq, r, "realistic");
+  // Huang et al.'s targets are medians (translation 2 cm); single runs get 3 cm.
+  EXPECT_LT(e.rot_deg, 0.15);
+  EXPECT_LT(e.td_ms, 1.0);
+  EXPECT_LT(e.trans_m, 0.03);
+  EXPECT_LT(e.scale_pct, 1.0);
+  EXPECT_LT(e.gravity_deg, 0.5);
+  EXPECT_LT(r.data_time_s, 10.0);
 }
 
 // With 1 px feature noise on the planar floor the five-point/PnP chain can fall into the planar
@@ -130,7 +144,7 @@ TEST_P(HuangProtocol, InitializesWithCalibrationFromIdealTracks) {
 TEST(HuangProtocolNoisy, NeverHandsOverAWrongAnswer) {
   const sim::SimulatedSequence seq = test::HuangSequence(0.05, 21);
   InitializerOptions options = TestOptions();
-  options.convergence.max_data_time_s = 6.0;
+  options.convergence.max_data_time_s = 4.0;
   const RunOutcome run = RunInitializer(seq, 1.0, options, true);
   const InitResult& r = run.result;
   std::printf("noisy: %s / %s: %s\n", ToString(r.status).c_str(), ToString(r.reason).c_str(), r.message.c_str());
@@ -149,6 +163,8 @@ std::string PipelineCaseName(const ::testing::TestParamInfo<PipelineCase>& param
 }
 
 INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocol,
+                         ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}), PipelineCaseName);
+INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocolRealistic,
                          ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}), PipelineCaseName);
 
 }  // namespace

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_fixture.h"
+#include "vio/initializer/gyro_alignment.h"
 #include "vio/initializer/sfm.h"
 
 namespace vio {
@@ -50,16 +51,8 @@ void MakeWindow(const sim::SimulatedSequence& seq, double start_s, int count, in
     if (index++ % step != 0) continue;
     if (frames->empty()) T_c0_w = f->T_w_c.Inverse();
     truth->push_back(T_c0_w * f->T_w_c);
-    TrackedFrame out;
-    out.t = seq.ToSeconds(f->t_ns);
-    for (const sim::FeatureObservation& o : f->obs) {
-      FeatureObservation obs;
-      obs.id = o.landmark_id;
-      obs.pixel = noisy ? o.uv_noisy : o.uv_ideal;
-      if (!camera->PixelToNormalized(obs.pixel, &obs.normalized)) continue;
-      out.features.push_back(obs);
-    }
-    frames->push_back(out);
+    frames->push_back(
+        sim::ToTrackedFrame(seq, *f, *camera, noisy ? sim::PixelSource::kNoisy : sim::PixelSource::kIdeal));
   }
 }
 
@@ -100,10 +93,13 @@ TEST_P(SfmOnHuangCircle, RecoversUpToScalePoses) {
               r.reference_parallax_px, r.reprojection_rms_px, r.num_observations);
   const SfmErrors e = Compare(r, truth, true);
   std::printf("sfm: max rot %.3f deg, max pos %.2f %% of extent\n", e.max_rot_deg, 100.0 * e.max_pos_rel);
-  // With 1 px noise the bundle adjustment converges (more iterations change nothing) to a slow
-  // rotation drift of about 0.02 deg per keyframe along the window (0.5-0.7 deg after 25
-  // keyframes on these seeds): what these tracks determine. Before the homography hypotheses and
-  // third-view check, two of these three seeds fell into the mirrored planar solution (> 40 deg).
+  // With 1 px noise the bundle adjustment converges to the optimum of the tracks it keeps: on the
+  // mostly planar floor rotation trades against translation, and with max_tracks_per_keyframe
+  // = 100 of the 500 simulated features the rotations drift by 0.5-0.7 deg over 25 keyframes
+  // (0.12 deg with all of them, as a bundle adjustment started at the truth). The initializer
+  // removes that drift with the gyroscope (RefineWithVisualGyroscope). Before the homography
+  // hypotheses and third-view check, two of these three seeds fell into the mirrored planar
+  // solution (> 40 deg).
   EXPECT_LT(e.max_rot_deg, c.noisy ? 0.8 : 0.01);
   EXPECT_LT(e.max_pos_rel, c.noisy ? 0.02 : 1e-3);
 }
@@ -114,6 +110,45 @@ INSTANTIATE_TEST_SUITE_P(Sim, SfmOnHuangCircle,
                          [](const ::testing::TestParamInfo<SfmCase>& param_info) {
                            return SfmCaseName(param_info.param);
                          });
+
+// The joint visual-gyroscope adjustment on the drifting window above (1 px noise, 100 tracks per
+// keyframe): the gyroscope halves the rotation drift, sharpens the positions stage 2 needs and
+// pins the time offset. (The extrinsic rotation stays at the ~0.6 deg these tracks allow; with
+// frontend-like tracks initializer_test's HuangProtocolRealistic meets 0.15 deg.)
+TEST(VisualGyroRefinement, RemovesTheRotationDriftOfTheSfm) {
+  const sim::SimulatedSequence seq = test::HuangSequence(0.05, 21);
+  std::vector<TrackedFrame> frames;
+  std::vector<Pose> truth;
+  MakeWindow(seq, 1.0, 25, 2, true, &frames, &truth);
+  ASSERT_EQ(frames.size(), 25u);
+  const double f = seq.truth.cameras[0].params[0];
+  const SfmResult sfm = RunSfm(frames, f, SfmOptions());
+  ASSERT_EQ(sfm.failure, InitFailure::kNone) << sfm.message;
+  const std::vector<ImuSample> imu = seq.ImuSamples();
+  const GyroAlignmentOptions options;
+  const GyroAlignmentGuess guess;
+  const GyroAlignmentResult stage1 = AlignGyroscope(sfm.keyframes, imu, seq.truth.imu.noise, options, guess);
+  ASSERT_EQ(stage1.failure, InitFailure::kNone) << stage1.message;
+  const VisualGyroRefinement joint =
+      RefineWithVisualGyroscope(frames, sfm, stage1, imu, seq.truth.imu.noise, f, options, guess);
+  ASSERT_TRUE(joint.usable);
+  SfmResult refined = sfm;
+  refined.keyframes = joint.keyframes;
+  const SfmErrors before = Compare(sfm, truth, false);
+  const SfmErrors after = Compare(refined, truth, false);
+  const CameraCalibration& cam = seq.truth.cameras[0];
+  const double rot_before = RotationErrorDeg(stage1.q_b_c, cam.T_b_c.q());
+  const double rot_after = RotationErrorDeg(joint.q_b_c, cam.T_b_c.q());
+  std::printf("joint: %d iterations, rms %.3f px; camera rotations max %.3f -> %.3f deg, positions %.2f -> %.2f %%; "
+              "R_b_c %.3f -> %.3f deg, td error %.2f -> %.2f ms\n",
+              joint.iterations, joint.reprojection_rms_px, before.max_rot_deg, after.max_rot_deg,
+              100.0 * before.max_pos_rel, 100.0 * after.max_pos_rel, rot_before, rot_after,
+              1e3 * std::abs(stage1.td - cam.td), 1e3 * std::abs(joint.td - cam.td));
+  EXPECT_LT(after.max_rot_deg, 0.6 * before.max_rot_deg);
+  EXPECT_LT(after.max_pos_rel, 0.5 * before.max_pos_rel);
+  EXPECT_LT(std::abs(joint.td - cam.td), 3e-3);
+  EXPECT_LT(std::abs(joint.td - cam.td), 0.25 * std::abs(stage1.td - cam.td));
+}
 
 }  // namespace
 }  // namespace vio

@@ -14,11 +14,23 @@
 #include "vio/core/so3.h"
 #include "vio/initializer/types.h"
 #include "vio/sim/simulator.h"
+#include "vio/sim/tracked_frames.h"
 
 namespace vio::test {
 
 inline sim::SimulatedSequence HuangSequence(double td_s, uint64_t seed) {
   StatusOr<sim::SimulatedSequence> sequence = sim::SimulateFeatures(sim::HuangCircleScenario(td_s, seed));
+  CHECK(sequence.ok()) << sequence.status().message();
+  return std::move(sequence).value();
+}
+
+/// Huang et al.'s circle with feature tracks like the frontend's on rendered images: at most 150
+/// features per frame with 0.3 px noise (instead of 500 with 1 px).
+inline sim::SimulatedSequence RealisticTrackSequence(double td_s, uint64_t seed) {
+  sim::Scenario scenario = sim::HuangCircleScenario(td_s, seed);
+  scenario.features.max_per_frame = 150;
+  scenario.features.pixel_noise_sigma = 0.3;
+  StatusOr<sim::SimulatedSequence> sequence = sim::SimulateFeatures(scenario);
   CHECK(sequence.ok()) << sequence.status().message();
   return std::move(sequence).value();
 }

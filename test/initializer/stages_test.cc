@@ -56,6 +56,15 @@ TEST(GyroRotationFactor, AnalyticJacobiansMatchNumericDifferentiation) {
     }
     const Eigen::Vector3d num_td = (EvaluateGyroRotationResidual(m, q, dtd + h, bg) -
                                     EvaluateGyroRotationResidual(m, q, dtd - h, bg)) / (2 * h);
+    Eigen::Matrix3d num_camera;
+    for (int i = 0; i < 3; ++i) {
+      GyroRotationMeasurement plus = m, minus = m;
+      plus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(Eigen::Vector3d::Unit(i) * h);
+      minus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(-Eigen::Vector3d::Unit(i) * h);
+      num_camera.col(i) = (EvaluateGyroRotationResidual(plus, q, dtd, bg) -
+                           EvaluateGyroRotationResidual(minus, q, dtd, bg)) / (2 * h);
+    }
+    EXPECT_LT((num_camera - J.d_camera).norm(), 1e-6 * (1.0 + num_camera.norm())) << "trial " << trial;
     EXPECT_LT((num_rot - J.d_rotation).norm(), 1e-6 * (1.0 + num_rot.norm())) << "trial " << trial;
     EXPECT_LT((num_bg - J.d_bg).norm(), 1e-6 * (1.0 + num_bg.norm())) << "trial " << trial;
     EXPECT_LT((num_td - J.d_td).norm(), 1e-6 * (1.0 + num_td.norm())) << "trial " << trial;
@@ -85,6 +94,72 @@ TEST(GyroRotationFactor, CeresAmbientJacobianComposesWithManifold) {
   GyroRotationJacobians J;
   EvaluateGyroRotationResidual(m, q, dtd, Eigen::Vector3d(bg[0], bg[1], bg[2]), &J);
   EXPECT_LT((J_amb * J_plus - sqrt_info * J.d_rotation).norm(), 1e-9);
+}
+
+// The joint factor's Jacobians, composed with the manifolds, against central differences of its
+// residual along each tangent direction.
+TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
+  std::mt19937_64 rng(13);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr double h = 1e-6;
+  RightQuaternionManifold manifold;
+  for (int trial = 0; trial < 10; ++trial) {
+    const GyroRotationMeasurement m = RandomMeasurement(rng);
+    const Eigen::Matrix3d sqrt_info = Eigen::Vector3d(3.0, 2.0, 1.0).asDiagonal();
+    const VisualGyroRotationFactor factor(m, sqrt_info);
+    auto random_q = [&]() { return so3::ExpQuaternion(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 2.0); };
+    const Eigen::Quaterniond qi = random_q(), qj = random_q(), qbc = random_q();
+    double x[13] = {qi.x(), qi.y(), qi.z(), qi.w(), qj.x(), qj.y(), qj.z(), qj.w(), qbc.x(), qbc.y(), qbc.z(), qbc.w(),
+                    0.03 * u(rng)};
+    double bg[3] = {m.bg_lin.x() + 0.01, m.bg_lin.y() - 0.02, m.bg_lin.z()};
+    auto evaluate = [&](const double* p0, const double* p1, const double* p2, const double* p3, const double* p4) {
+      const double* params[5] = {p0, p1, p2, p3, p4};
+      Eigen::Vector3d r;
+      factor.Evaluate(params, r.data(), nullptr);
+      return r;
+    };
+    const double* params[5] = {x, x + 4, x + 8, x + 12, bg};
+    Eigen::Vector3d r0;
+    double j_qi[12], j_qj[12], j_qbc[12], j_td[3], j_bg[9];
+    double* jacobians[5] = {j_qi, j_qj, j_qbc, j_td, j_bg};
+    ASSERT_TRUE(factor.Evaluate(params, r0.data(), jacobians));
+    // Quaternion blocks: ambient Jacobian times the manifold's PlusJacobian against the tangent.
+    const double* blocks[3] = {x, x + 4, x + 8};
+    const double* ambient[3] = {j_qi, j_qj, j_qbc};
+    for (int b = 0; b < 3; ++b) {
+      double plus_jacobian[12];
+      manifold.PlusJacobian(blocks[b], plus_jacobian);
+      const Eigen::Map<const Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> J_amb(ambient[b]);
+      const Eigen::Map<const Eigen::Matrix<double, 4, 3, Eigen::RowMajor>> J_plus(plus_jacobian);
+      Eigen::Matrix3d numeric;
+      for (int i = 0; i < 3; ++i) {
+        double plus[4], minus[4];
+        const Eigen::Vector3d e = Eigen::Vector3d::Unit(i) * h;
+        manifold.Plus(blocks[b], e.data(), plus);
+        manifold.Plus(blocks[b], (-e).eval().data(), minus);
+        const double* p_plus[3] = {x, x + 4, x + 8};
+        const double* p_minus[3] = {x, x + 4, x + 8};
+        p_plus[b] = plus;
+        p_minus[b] = minus;
+        numeric.col(i) = (evaluate(p_plus[0], p_plus[1], p_plus[2], x + 12, bg) -
+                          evaluate(p_minus[0], p_minus[1], p_minus[2], x + 12, bg)) / (2 * h);
+      }
+      EXPECT_LT((J_amb * J_plus - numeric).norm(), 1e-6 * (1.0 + numeric.norm())) << "trial " << trial << " block " << b;
+    }
+    double td_plus = x[12] + h, td_minus = x[12] - h;
+    const Eigen::Vector3d num_td =
+        (evaluate(x, x + 4, x + 8, &td_plus, bg) - evaluate(x, x + 4, x + 8, &td_minus, bg)) / (2 * h);
+    EXPECT_LT((num_td - Eigen::Map<const Eigen::Vector3d>(j_td)).norm(), 1e-6 * (1.0 + num_td.norm()));
+    Eigen::Matrix3d num_bg;
+    for (int i = 0; i < 3; ++i) {
+      double bp[3] = {bg[0], bg[1], bg[2]}, bm[3] = {bg[0], bg[1], bg[2]};
+      bp[i] += h;
+      bm[i] -= h;
+      num_bg.col(i) = (evaluate(x, x + 4, x + 8, x + 12, bp) - evaluate(x, x + 4, x + 8, x + 12, bm)) / (2 * h);
+    }
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J_bg(j_bg);
+    EXPECT_LT((num_bg - J_bg).norm(), 1e-6 * (1.0 + num_bg.norm()));
+  }
 }
 
 TEST(RightQuaternionManifold, Invariants) {

@@ -1,7 +1,8 @@
 // vio_init_bench --dataset DIR [--dataset DIR ...] --time_shifts_ms LIST --start_every_s S --out DIR
 //
-// For every sequence, camera-stamp shift X (ms) and start time, runs the frontend (cam0 images)
-// and the initializer alone from that start for at most --window_s of data, and writes
+// For every sequence, tracks cam0 once (frontend section of --config, else defaults), then for
+// every camera-stamp shift X (ms) and start time (while a whole --window_s remains) replays those
+// frames and the IMU into the initializer alone from that start for at most --window_s, and writes
 // <out>/runs.csv (one row per run) and <out>/summary.json (per shift and overall). Shifting the
 // camera stamps by +X ms changes the true td by -X ms (vio/core/time.h). Truth: the simulator's
 // truth.yaml when present, else the sequence's sensor.yaml (EuRoC is hardware-synchronized, td 0).
@@ -22,19 +23,21 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "vio/core/so3.h"
+#include "vio/core/stats.h"
 #include "vio/frontend/feature_tracker.h"
-#include "vio/frontend/track_evaluation.h"
 #include "vio/initializer/initializer.h"
 #include "vio/io/csv.h"
 #include "vio/io/euroc.h"
 #include "vio/io/json.h"
+#include "vio/io/options_pipeline.h"
 #include "vio/sim/output.h"
 
 DEFINE_string(dataset, "", "EuRoC ASL sequence root; comma-separated for several");
 DEFINE_string(time_shifts_ms, "0", "comma-separated camera-stamp shifts (ms)");
-DEFINE_double(start_every_s, 2.0, "a run starts every this many seconds of the sequence");
+DEFINE_double(start_every_s, 2.0, "a run starts every this many seconds of the sequence while --window_s remain");
 DEFINE_double(window_s, 10.0, "data allowed per run (s); success must come within it");
 DEFINE_string(out, "", "output folder");
+DEFINE_string(config, "", "pipeline YAML (configs/euroc_mono.yaml): its frontend and initializer sections; empty = code defaults");
 DEFINE_double(max_scale_err_pct, 5.0, "success: scale error below (%)");
 DEFINE_double(max_gravity_err_deg, 2.0, "success: gravity error below (deg)");
 DEFINE_double(max_rot_err_deg, 2.0, "success: extrinsic rotation error below (deg)");
@@ -55,9 +58,11 @@ struct Row {
   bool initialized = false;
   bool success = false;
   std::string reason;
+  std::string message;  ///< The initializer's last message (log only).
+  int attempts = 0;
   double data_s = 0.0;
   double compute_ms = 0.0;
-  double sfm_ms = 0, gyro_ms = 0, linear_ms = 0, refine_ms = 0;
+  double sfm_ms = 0, gyro_ms = 0, joint_ms = 0, linear_ms = 0, refine_ms = 0;
   double rot_err_deg = NAN, trans_err_m = NAN, td_err_ms = NAN, scale_err_pct = NAN, gravity_err_deg = NAN;
 };
 
@@ -72,28 +77,55 @@ const vio::io::GroundTruthRecord* Nearest(const std::vector<vio::io::GroundTruth
   return &*it;
 }
 
-Row RunOnce(const vio::io::EurocDataset& data, const Truth& truth, const std::string& name, double shift_s,
-            double start_s) {
+// cam0 tracked once over the whole sequence, camera stamps unshifted: every run replays these
+// frames (the tracks a frontend started before the run's start are what a running system has too).
+struct TrackedSequence {
+  std::vector<vio::TrackedFrame> frames;
+  double focal_length_px = 0.0;
+};
+
+vio::StatusOr<TrackedSequence> TrackSequence(const vio::io::EurocDataset& data, const vio::FrontendOptions& frontend) {
+  const vio::CameraCalibration& cam = data.calibration().cameras[0];
+  vio::StatusOr<std::unique_ptr<vio::CameraModel>> camera = cam.MakeModel();
+  if (!camera.ok()) return camera.status();
+  vio::StatusOr<vio::FeatureTracker> tracker = vio::FeatureTracker::Create(frontend, **camera);
+  if (!tracker.ok()) return tracker.status();
+  TrackedSequence out;
+  out.focal_length_px = tracker->focal_length_px();
+  for (const vio::io::ImageRecord& image : data.images(0)) {
+    const cv::Mat gray = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
+    if (gray.empty()) {
+      LOG(WARNING) << image.path << ": unreadable image skipped";
+      continue;
+    }
+    vio::StatusOr<vio::TrackedFrame> frame = tracker->Process(vio::NsToSeconds(image.t_ns), gray);
+    if (!frame.ok()) {
+      LOG(WARNING) << image.path << ": " << frame.status().message();
+      continue;
+    }
+    out.frames.push_back(std::move(*frame));
+  }
+  return out;
+}
+
+Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, const Truth& truth,
+            const vio::InitializerOptions& initializer, const std::string& name, double shift_s, double start_s) {
   Row row;
   row.dataset = name;
   row.shift_ms = shift_s * 1e3;
   row.start_s = start_s;
-  const vio::CameraCalibration& cam = data.calibration().cameras[0];
-  std::unique_ptr<vio::CameraModel> camera = std::move(cam.MakeModel()).value();
-  vio::StatusOr<vio::FeatureTracker> tracker = vio::FeatureTracker::Create(vio::FrontendOptions(), *camera);
-  CHECK(tracker.ok()) << tracker.status().message();
   vio::InitializerSensors sensors;
-  sensors.focal_length_px = tracker->focal_length_px();
+  sensors.focal_length_px = tracked.focal_length_px;
   sensors.imu_noise = data.calibration().imu.noise;
-  vio::InitializerOptions options;
+  vio::InitializerOptions options = initializer;
   options.convergence.max_data_time_s = FLAGS_window_s;
   vio::StatusOr<vio::Initializer> init = vio::Initializer::Create(options, sensors);
   CHECK(init.ok()) << init.status().message();
   const double t0 = vio::NsToSeconds(data.images(0).front().t_ns) + start_s;
   size_t next_imu = 0;
   const auto& imu = data.imu();
-  for (const vio::io::ImageRecord& image : data.images(0)) {
-    const double t_cam = vio::NsToSeconds(image.t_ns) + shift_s;
+  for (const vio::TrackedFrame& tracked_frame : tracked.frames) {
+    const double t_cam = tracked_frame.t + shift_s;
     if (t_cam < t0) continue;
     while (next_imu < imu.size() && vio::NsToSeconds(imu[next_imu].t_ns) <= t_cam) {
       if (vio::NsToSeconds(imu[next_imu].t_ns) >= t0 - 1.0) {
@@ -105,11 +137,9 @@ Row RunOnce(const vio::io::EurocDataset& data, const Truth& truth, const std::st
       }
       ++next_imu;
     }
-    const cv::Mat gray = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
-    if (gray.empty()) continue;
-    vio::StatusOr<vio::TrackedFrame> frame = tracker->Process(t_cam, gray);
-    if (!frame.ok()) continue;
-    init->AddFrame(*frame);
+    vio::TrackedFrame frame = tracked_frame;
+    frame.t = t_cam;
+    init->AddFrame(frame);
     if (init->done()) break;
   }
   const vio::InitResult& r = init->result();
@@ -117,8 +147,11 @@ Row RunOnce(const vio::io::EurocDataset& data, const Truth& truth, const std::st
   row.compute_ms = r.total_compute_ms;
   row.sfm_ms = r.last_attempt_times.sfm_ms;
   row.gyro_ms = r.last_attempt_times.gyro_ms;
+  row.joint_ms = r.last_attempt_times.joint_ms;
   row.linear_ms = r.last_attempt_times.linear_ms;
   row.refine_ms = r.last_attempt_times.refine_ms;
+  row.message = r.message;
+  row.attempts = r.attempts;
   row.reason = r.status == vio::InitStatus::kSucceeded ? "none" : vio::ToString(r.reason);
   if (r.status != vio::InitStatus::kSucceeded) return row;
   row.initialized = true;
@@ -184,6 +217,11 @@ int main(int argc, char** argv) {
     LOG(ERROR) << "--dataset and --out are required";
     return 2;
   }
+  const vio::StatusOr<vio::PipelineOptions> config = vio::io::LoadPipelineOptions(FLAGS_config);
+  if (!config.ok()) {
+    LOG(ERROR) << config.status().message();
+    return 2;
+  }
   std::filesystem::create_directories(FLAGS_out);
   std::vector<Row> rows;
   const vio::StatusOr<std::vector<double>> shifts_ms = vio::io::ParseNumberList(FLAGS_time_shifts_ms, "--time_shifts_ms");
@@ -212,27 +250,35 @@ int main(int argc, char** argv) {
       truth.T_b_c = sim->rig.cameras[0].T_b_c;
       truth.td = sim->rig.cameras[0].td;
     }
+    const vio::StatusOr<TrackedSequence> tracked = TrackSequence(*data, config->frontend);
+    if (!tracked.ok()) {
+      LOG(ERROR) << root << ": " << tracked.status().message();
+      return 1;
+    }
     const double duration =
         vio::NsToSeconds(data->images(0).back().t_ns) - vio::NsToSeconds(data->images(0).front().t_ns);
     for (const double shift_ms : *shifts_ms) {
-      for (double start = 0.0; start + 1.0 < duration; start += FLAGS_start_every_s) {
-        rows.push_back(RunOnce(*data, truth, root, shift_ms * 1e-3, start));
+      // Only starts with a whole window of data left: a run cut short by the end of the sequence
+      // says nothing about the initializer.
+      for (double start = 0.0; start + FLAGS_window_s <= duration + 1e-9; start += FLAGS_start_every_s) {
+        rows.push_back(RunOnce(*data, *tracked, truth, config->initializer, root, shift_ms * 1e-3, start));
         const Row& r = rows.back();
         LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason
-                  << (r.success ? " success" : "") << " after " << r.data_s << " s";
+                  << (r.success ? " success" : "") << " after " << r.data_s << " s, " << r.attempts
+                  << " attempts: " << r.message;
       }
     }
   }
   std::ofstream csv(FLAGS_out + "/runs.csv");
-  csv << "dataset,shift_ms,start_s,success,reason,data_s,compute_ms,sfm_ms,gyro_ms,linear_ms,refine_ms,"
-         "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg\n";
+  csv << "dataset,shift_ms,start_s,success,reason,data_s,compute_ms,sfm_ms,gyro_ms,joint_ms,linear_ms,refine_ms,"
+         "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg,attempts\n";
   std::map<double, std::vector<const Row*>> by_shift;
   std::vector<const Row*> all;
   for (const Row& r : rows) {
     csv << r.dataset << ',' << r.shift_ms << ',' << r.start_s << ',' << (r.success ? 1 : 0) << ',' << r.reason << ','
-        << r.data_s << ',' << r.compute_ms << ',' << r.sfm_ms << ',' << r.gyro_ms << ',' << r.linear_ms << ','
+        << r.data_s << ',' << r.compute_ms << ',' << r.sfm_ms << ',' << r.gyro_ms << ',' << r.joint_ms << ',' << r.linear_ms << ','
         << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms << ','
-        << r.scale_err_pct << ',' << r.gravity_err_deg << '\n';
+        << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.attempts << '\n';
     by_shift[r.shift_ms].push_back(&r);
     all.push_back(&r);
   }

@@ -5,7 +5,7 @@ list(FILTER SIM_SOURCES EXCLUDE REGEX ".*_main\\.cc$")
 # operations may be assumed not to trap; the code never enables FP exceptions.
 set_source_files_properties(src/render.cc PROPERTIES
   COMPILE_OPTIONS "$<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>>:-fno-trapping-math>")
-vio_add_library(vio_sim SOURCES ${SIM_SOURCES} PUBLIC_DEPS vio_core vio_io ${OpenCV_LIBS})
+vio_add_library(vio_sim SOURCES ${SIM_SOURCES} PUBLIC_DEPS vio_core vio_io frontend ${OpenCV_LIBS})
 
 vio_add_tool(vio_sim_cli SOURCES src/vio_sim_main.cc DEPS vio_sim)
 set_target_properties(vio_sim_cli PROPERTIES OUTPUT_NAME vio_sim)

@@ -5,7 +5,9 @@
 //
 // Writes <out>/frames.csv (per-frame stats), <out>/summary.json and, with --draw,
 // <out>/draw/<t_ns>.png. With groundtruth, geometric errors use T_w_c = T_w_b(t) * T_b_c with
-// T_w_b interpolated at the image stamps (camera time + the calibration's td).
+// T_w_b interpolated at the exposure times t_cam + td (IMU clock). T_b_c and td are the simulator's
+// truth (mav0/truth.yaml with any vio_timeshift records applied) when the sequence has one, else
+// sensor.yaml's: the epipolar figures then measure the tracks, not a time-offset error.
 // Timing covers FeatureTracker::Process only (not PNG decoding), on one OpenCV thread by default:
 // time_ms_* is the thread's CPU time (what one core spends), wall_time_ms_* the elapsed time;
 // --repeat N runs the sequence N times for more timing samples (stats come from the first pass).
@@ -26,6 +28,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vio/core/pose_interpolation.h"
+#include "vio/core/stats.h"
 #include "vio/core/time.h"
 #include "vio/frontend/feature_tracker.h"
 #include "vio/frontend/track_evaluation.h"
@@ -33,6 +37,7 @@
 #include "vio/io/json.h"
 #include "vio/io/options_frontend.h"
 #include "vio/io/yaml_util.h"
+#include "vio/sim/output.h"
 
 DEFINE_string(dataset, "", "EuRoC ASL folder (holding mav0/ or mav0 itself)");
 DEFINE_string(out, "", "Output folder (created)");
@@ -85,10 +90,30 @@ StatusOr<cv::Mat> LoadMask(const std::string& path) {
   return mask;
 }
 
-/// Camera poses at the image stamps, from the groundtruth body poses.
+/// The camera-IMU calibration under which the groundtruth is looked up.
+struct TruthCalibration {
+  vio::Pose T_b_c;
+  double td = 0.0;  ///< s: an image stamped t_cam was exposed at IMU time t_cam + td.
+  std::string source;  ///< "sim_truth" or "sensor_yaml"
+};
+
+/// The simulator's truth of camera `name` when the sequence at `root` has a truth file, else
+/// `sensor_yaml` (EuRoC is hardware-synchronized; a simulated sequence's sensor.yaml has no td).
+StatusOr<TruthCalibration> LookupTruthCalibration(const std::string& root, const vio::CameraCalibration& sensor_yaml) {
+  TruthCalibration truth{sensor_yaml.T_b_c, sensor_yaml.td, "sensor_yaml"};
+  if (!fs::exists(vio::sim::TruthPath(root))) return truth;
+  StatusOr<vio::sim::SimTruth> sim = vio::sim::ReadSequenceTruth(root);
+  if (!sim.ok()) return sim.status();
+  for (const vio::CameraCalibration& camera : sim->rig.cameras) {
+    if (camera.name == sensor_yaml.name) return TruthCalibration{camera.T_b_c, camera.td, "sim_truth"};
+  }
+  return Status::Error(vio::sim::TruthPath(root) + ": cameras: no camera named '" + sensor_yaml.name + "'");
+}
+
+/// Camera poses at the exposures of the images, from the groundtruth body poses.
 std::vector<std::optional<vio::Pose>> CameraPoses(const vio::io::EurocDataset& dataset,
                                                   const std::vector<vio::io::ImageRecord>& images,
-                                                  const vio::CameraCalibration& calibration) {
+                                                  const TruthCalibration& calibration) {
   std::vector<double> times;
   std::vector<vio::Pose> poses;
   for (const auto& gt : dataset.groundtruth()) {
@@ -173,7 +198,9 @@ Status Run() {
   if (ec) return Status::Error(FLAGS_out + ": cannot create the output folder: " + ec.message());
 
   const auto& images = dataset->images(0);
-  const auto poses = CameraPoses(*dataset, images, calibration);
+  const auto truth = LookupTruthCalibration(FLAGS_dataset, calibration);
+  if (!truth.ok()) return truth.status();
+  const auto poses = CameraPoses(*dataset, images, *truth);
   vio::TrackSequenceStats stats(**camera);
   std::vector<FrameRow> rows;
   std::vector<double> times_ms;
@@ -214,6 +241,8 @@ Status Run() {
   vio::io::Json json = vio::io::Json::Object();
   json.Set("dataset", FLAGS_dataset)
       .Set("camera", FLAGS_camera)
+      .Set("groundtruth_td_s", truth->td)
+      .Set("groundtruth_calibration_source", truth->source)
       .Set("frames", summary.frames)
       .Set("frames_failed", errors)
       .Set("features_per_frame_mean", summary.features_per_frame_mean)
@@ -225,10 +254,10 @@ Status Run() {
       .Set("epipolar_error_px_p95", OptionalNumber(summary.epipolar_error_px_p95))
       .Set("rotation_only_error_px_median", OptionalNumber(summary.rotation_only_error_px_median))
       .Set("baseline_m_median", OptionalNumber(summary.baseline_m_median))
-      .Set("time_ms_median", vio::Percentile(times_ms, 0.5))
+      .Set("time_ms_median", vio::Median(times_ms))
       .Set("time_ms_p99", vio::Percentile(times_ms, 0.99))
       .Set("time_ms_max", vio::Percentile(times_ms, 1.0))
-      .Set("wall_time_ms_median", vio::Percentile(wall_times_ms, 0.5))
+      .Set("wall_time_ms_median", vio::Median(wall_times_ms))
       .Set("wall_time_ms_p99", vio::Percentile(wall_times_ms, 0.99))
       .Set("timed_frames", static_cast<int>(times_ms.size()))
       .Set("opencv_threads", FLAGS_opencv_threads)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <tuple>
+#include <utility>
 
 #include <opencv2/imgproc.hpp>
 
@@ -192,24 +193,34 @@ Status FeatureOptions::Validate() const {
   return Status::Ok();
 }
 
-Status Scenario::Validate() const {
-  if (Status s = trajectory.Validate(); !s.ok()) return s;
-  if (Status s = imu.Validate(); !s.ok()) return s;
-  if (cameras.empty()) return Status::Error("cameras: at least one camera is required");
-  for (size_t i = 0; i < cameras.size(); ++i) {
-    if (Status s = ValidateCamera(cameras[i], static_cast<int>(i)); !s.ok()) return s;
-    if (std::abs(cameras[i].calibration.td) > camera_margin_s) {
+namespace {
+
+/// Everything a scenario holds besides its trajectory kind.
+Status ValidateAllButTrajectory(const Scenario& scenario) {
+  if (Status s = scenario.imu.Validate(); !s.ok()) return s;
+  if (scenario.cameras.empty()) return Status::Error("cameras: at least one camera is required");
+  for (size_t i = 0; i < scenario.cameras.size(); ++i) {
+    const SimCamera& camera = scenario.cameras[i];
+    if (Status s = ValidateCamera(camera, static_cast<int>(i)); !s.ok()) return s;
+    if (std::abs(camera.calibration.td) > scenario.camera_margin_s) {
       return CameraError(static_cast<int>(i), "td: |td| must not exceed camera_margin_s (" +
-                                                  std::to_string(camera_margin_s) + " s)");
+                                                  std::to_string(scenario.camera_margin_s) + " s)");
     }
   }
-  if (Status s = scene.Validate(); !s.ok()) return s;
-  if (Status s = render.Validate(); !s.ok()) return s;
-  if (Status s = features.Validate(); !s.ok()) return s;
-  if (!(camera_margin_s >= 0.0) || !std::isfinite(camera_margin_s)) {
+  if (Status s = scenario.scene.Validate(); !s.ok()) return s;
+  if (Status s = scenario.render.Validate(); !s.ok()) return s;
+  if (Status s = scenario.features.Validate(); !s.ok()) return s;
+  if (!(scenario.camera_margin_s >= 0.0) || !std::isfinite(scenario.camera_margin_s)) {
     return Status::Error("camera_margin_s: must be >= 0");
   }
   return Status::Ok();
+}
+
+}  // namespace
+
+Status Scenario::Validate() const {
+  if (Status s = trajectory.Validate(); !s.ok()) return s;
+  return ValidateAllButTrajectory(*this);
 }
 
 SimCamera EurocCam0() {
@@ -304,12 +315,21 @@ std::vector<const FeatureFrame*> SimulatedSequence::CameraFrames(int camera) con
 
 StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario) {
   if (Status s = scenario.Validate(); !s.ok()) return s;
+  TimestampNs origin_ns = scenario.time_origin_ns;
+  StatusOr<std::unique_ptr<Trajectory>> trajectory = MakeTrajectory(scenario.trajectory, &origin_ns);
+  if (!trajectory.ok()) return trajectory.status();
+  Scenario with_origin = scenario;
+  with_origin.time_origin_ns = origin_ns;
+  return SimulateFeatures(with_origin, std::shared_ptr<const Trajectory>(std::move(trajectory).value()));
+}
+
+StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shared_ptr<const Trajectory> trajectory) {
+  if (trajectory == nullptr) return Status::Error("trajectory: null");
+  if (Status s = ValidateAllButTrajectory(scenario); !s.ok()) return s;
   SimulatedSequence seq;
   seq.seed = scenario.seed;
   seq.time_origin_ns = scenario.time_origin_ns;
-  StatusOr<std::unique_ptr<Trajectory>> trajectory = MakeTrajectory(scenario.trajectory, &seq.time_origin_ns);
-  if (!trajectory.ok()) return trajectory.status();
-  seq.trajectory = std::shared_ptr<const Trajectory>(std::move(trajectory).value());
+  seq.trajectory = std::move(trajectory);
   const Trajectory& traj = *seq.trajectory;
   if (traj.duration() <= 2.0 * scenario.camera_margin_s) {
     return Status::Error("trajectory: " + std::to_string(traj.duration()) +

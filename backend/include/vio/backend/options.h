@@ -2,13 +2,103 @@
 // Options of the backend module (YAML mapping: vio/io/options_backend.h, defaults in
 // configs/euroc_mono.yaml).
 
+#include <string>
+
 #include "vio/backend/marginalization.h"
 #include "vio/core/status.h"
 
 namespace vio {
 
+/// How a reprojection residual accounts for the time offset (see the two factor headers).
+enum class ReprojectionModel {
+  kImuInterpolation,  ///< Huang, Liu & Wan eq. 20: the body moves at its keyframe rates
+  kFeatureVelocity,   ///< Qin & Shen: the observation moves along its image-plane velocity
+};
+/// "imu_interpolation" / "feature_velocity".
+std::string ToString(ReprojectionModel model);
+StatusOr<ReprojectionModel> ReprojectionModelFromString(const std::string& name);
+
+/// Robust loss on the reprojection residuals (scaled in pixels by EstimatorOptions::loss_scale_px).
+enum class RobustLoss { kHuber, kCauchy };
+/// "huber" / "cauchy".
+std::string ToString(RobustLoss loss);
+StatusOr<RobustLoss> RobustLossFromString(const std::string& name);
+
+/// The sliding-window estimator (vio/backend/estimator.h). Pixel values are converted to the
+/// normalized image plane with EstimatorSensors::focal_length_px.
+struct EstimatorOptions {
+  // --- Window ---
+  /// Keyframes kept in the window; the newest frame comes on top (window_size + 1 states at a solve).
+  int window_size = 10;
+  /// The second-newest frame is a keyframe when the mean motion of the features it shares with the
+  /// third-newest is at least this (pixels) ... VINS-Mono uses 10 px; on the simulated circle
+  /// (1.3 m/s, walls at ~3 m) that makes every frame a keyframe and the window spans 0.5 s, and
+  /// 20 px halves the ATE and the calibration errors.
+  double keyframe_parallax_px = 20.0;
+  /// ... or when it shares fewer than this many features with the third-newest.
+  int keyframe_min_common_features = 20;
+
+  // --- Calibration blocks ---
+  bool estimate_extrinsic = true;  ///< false: T_b_c stays at the initializer's value
+  bool estimate_td = true;         ///< false: td stays at the initializer's value
+  ReprojectionModel reprojection_model = ReprojectionModel::kImuInterpolation;
+  /// Start() puts a Gaussian prior on T_b_c and td from the initializer's covariances
+  /// (InitEstimate::p_b_c_covariance, R_b_c_covariance, td_variance; zero ones add nothing), so
+  /// the first, short window cannot pull a well-initialized calibration away.
+  bool calibration_prior_from_initializer = true;
+
+  // --- Landmarks ---
+  /// A landmark enters the optimization once it is triangulated and seen in this many states.
+  int min_observations = 3;
+  /// Largest angle between the rays of a landmark needed to triangulate it (deg).
+  double min_triangulation_angle_deg = 1.0;
+  double min_depth_m = 0.1;   ///< Landmarks nearer than this to their host camera are dropped.
+  double max_depth_m = 50.0;  ///< ... and farther than this.
+  /// Landmarks in one solve, longest tracks first (<= 0: all).
+  int max_landmarks = 200;
+
+  // --- Measurement model ---
+  double pixel_sigma = 1.0;  ///< Std of a feature position (pixels): weight of the reprojections.
+  RobustLoss robust_loss = RobustLoss::kHuber;
+  double loss_scale_px = 2.0;  ///< Residuals beyond this (pixels) are down-weighted.
+  /// After each solve, observations with a reprojection error above this (pixels) are removed.
+  double outlier_threshold_px = 3.0;
+
+  // --- Solver ---
+  int max_num_iterations = 8;
+  double max_solver_time_s = 0.04;  ///< Wall-clock cap of one solve (s).
+  /// A solve stops when an iteration lowers the cost by less than this fraction. The window is
+  /// warm-started, so one or two iterations reach the noise level; later ones mostly wander along
+  /// the unobservable yaw / position directions.
+  double function_tolerance = 1e-3;
+  int num_threads = 1;
+  /// Preintegrations are re-integrated when a bias moves this far from their linearization point.
+  double reintegrate_gyro_bias_change = 1e-2;   ///< rad/s
+  double reintegrate_accel_bias_change = 1e-1;  ///< m/s^2
+
+  // --- Failure detection ---
+  /// Fewer landmarks of the optimization seen in the newest frame than this counts as a weak frame;
+  /// more than max_weak_frames weak frames in a row fail the estimator (too few tracks).
+  int min_tracked_landmarks = 15;
+  int max_weak_frames = 3;
+  double max_gyro_bias = 1.0;   ///< rad/s, per |bg|
+  double max_accel_bias = 2.5;  ///< m/s^2, per |ba|
+  /// Largest change of the previous newest state in one solve (its estimate before and after).
+  double max_position_jump_m = 1.0;
+  double max_rotation_jump_deg = 30.0;
+  double max_velocity_jump_m_s = 2.0;
+  /// A gap between IMU samples longer than this (s) between two states fails the estimator.
+  double max_imu_gap_s = 0.05;
+  /// IMU kept before Start() (s of data), so the initializer's window is covered.
+  double max_imu_buffer_s = 30.0;
+
+  /// Ranges of every field; the message names the failing one.
+  Status Validate() const;
+};
+
 struct BackendOptions {
   MarginalizationOptions marginalization;
+  EstimatorOptions estimator;
 
   /// Every nested option valid; the message names the failing field.
   Status Validate() const;

@@ -41,10 +41,6 @@ struct TrackGeometryErrors {
 void AccumulateTrackGeometryErrors(const TrackedFrame& a, const TrackedFrame& b, const Pose& T_a_b,
                                    const CameraModel& camera, TrackGeometryErrors* errors);
 
-/// Pose at time `t` (s) interpolated on SO(3) x R3 between the bracketing samples; `times` (s)
-/// strictly increasing and parallel to `poses`. nullopt outside [times.front(), times.back()].
-std::optional<Pose> InterpolatePose(const std::vector<double>& times, const std::vector<Pose>& poses, double t);
-
 /// Figures of a whole tracked sequence (what vio_track writes to summary.json).
 struct TrackSequenceSummary {
   int frames = 0;
@@ -88,8 +84,5 @@ class TrackSequenceStats {
   long long fb_rejected_ = 0;
   TrackGeometryErrors errors_;
 };
-
-/// Linear-interpolated percentile (q in [0, 1]) of `values`; NaN when empty.
-double Percentile(std::vector<double> values, double q);
 
 }  // namespace vio

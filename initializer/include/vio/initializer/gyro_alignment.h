@@ -10,7 +10,11 @@
 //    shifted by it and the window is re-preintegrated at the shifted stamps. The IMU buffer is kept,
 //    so no keyframe is discarded; the final estimate rests on an increment below the threshold,
 //    where the camera-motion interpolation is accurate.
+// 4. RefineWithVisualGyroscope: a bundle adjustment of the SfM with these rotation residuals, so
+//    that the gyroscope fixes what the tracks leave loose (the vision-only rotations drift by
+//    0.1-0.5 deg over a window on a mostly planar scene), then step 2 again on its poses.
 
+#include <map>
 #include <optional>
 #include <vector>
 
@@ -19,7 +23,9 @@
 
 #include "vio/core/imu.h"
 #include "vio/core/preintegration.h"
+#include "vio/frontend/feature_tracker.h"
 #include "vio/initializer/options.h"
+#include "vio/initializer/sfm.h"
 #include "vio/initializer/types.h"
 
 namespace vio {
@@ -84,5 +90,30 @@ struct GyroAlignmentResult {
 GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes, const std::vector<ImuSample>& imu,
                                    const ImuNoise& noise, const GyroAlignmentOptions& options,
                                    const GyroAlignmentGuess& guess);
+
+/// Stage 1 refined jointly with the SfM.
+struct VisualGyroRefinement {
+  bool usable = false;  ///< False: the solver gave no usable solution; keep the inputs.
+  /// Same keyframes and SfM unit (reference baseline 1) as the input SfM, T_c0_c.
+  std::vector<CameraKeyframe> keyframes;
+  std::map<FeatureId, Eigen::Vector3d> points_c0;
+  Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
+  double td = 0.0;                               ///< s
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< rad/s
+  double reprojection_rms_px = 0.0;
+  int iterations = 0;
+};
+
+/// Joint visual-gyroscope bundle adjustment: the SfM's reprojection errors (Cauchy loss, feature
+/// noise from the median SfM residual, at least GyroAlignmentOptions::min_feature_sigma_px) and stage 1's rotation residuals between consecutive
+/// keyframes, with the camera poses, points, R_b_c, the time-offset increment and bg free (first
+/// camera fixed; held fixed what `guess` holds fixed). The gyroscope's relative rotations are far
+/// more precise than a window of tracks on a near-planar scene, where rotation trades against
+/// translation; fixing that ambiguity sharpens both the rotations and the positions stage 2 needs.
+/// `frames`: the keyframes the SfM ran on; `stage1`: AlignGyroscope's result on `sfm.keyframes`.
+VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& frames, const SfmResult& sfm,
+                                               const GyroAlignmentResult& stage1, const std::vector<ImuSample>& imu,
+                                               const ImuNoise& noise, double focal_length_px,
+                                               const GyroAlignmentOptions& options, const GyroAlignmentGuess& guess);
 
 }  // namespace vio

@@ -30,6 +30,8 @@ struct GyroRotationJacobians {
   Eigen::Matrix3d d_rotation;  ///< w.r.t. phi in R_b_c Exp(phi).
   Eigen::Vector3d d_td;        ///< w.r.t. dtd.
   Eigen::Matrix3d d_bg;        ///< w.r.t. bg.
+  /// w.r.t. psi in R_ci_cj Exp(psi): the camera rotation as a variable (VisualGyroRotationFactor).
+  Eigen::Matrix3d d_camera;
 };
 
 /// What one keyframe pair contributes; the angular rates come from the SfM rotations.
@@ -72,6 +74,23 @@ Eigen::Matrix<double, 3, 4> RightQuaternionPlusJacobianPseudoInverse(const Eigen
 class GyroRotationFactor final : public ceres::SizedCostFunction<3, 4, 1, 3> {
  public:
   GyroRotationFactor(const GyroRotationMeasurement& measurement, const Eigen::Matrix3d& sqrt_information)
+      : measurement_(measurement), sqrt_information_(sqrt_information) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
+
+ private:
+  GyroRotationMeasurement measurement_;
+  Eigen::Matrix3d sqrt_information_;
+};
+
+/// The same residual with the camera rotations as variables, for the joint visual-gyroscope bundle
+/// adjustment; `measurement.q_ci_cj` is ignored. Parameter blocks and residual order:
+///   q_ci_c0 [4]  rotation of c0 into keyframe i's camera (Eigen x, y, z, w), RightQuaternionManifold.
+///   q_cj_c0 [4]  ... keyframe j's.
+///   q_b_c [4], dtd [1], bg [3] as in GyroRotationFactor.
+class VisualGyroRotationFactor final : public ceres::SizedCostFunction<3, 4, 4, 4, 1, 3> {
+ public:
+  VisualGyroRotationFactor(const GyroRotationMeasurement& measurement, const Eigen::Matrix3d& sqrt_information)
       : measurement_(measurement), sqrt_information_(sqrt_information) {}
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;

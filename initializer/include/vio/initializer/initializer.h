@@ -12,8 +12,10 @@
 //                    or too long a gap); otherwise it is dropped. Beyond max_keyframes the oldest
 //                    keyframe leaves the window (two-way selection: newest or oldest).
 //   attempt       -> on every new keyframe once min_keyframes are in the window:
-//                    stage 0 SfM, stage 1 rotation/td/bg, stage 2 scale/gravity/translation,
-//                    stage 3 refinement with |g|, then uncertainty and stability checks.
+//                    stage 0 SfM, stage 1 rotation/td/bg, the joint visual-gyroscope bundle
+//                    adjustment (RefineWithVisualGyroscope) and stage 1 again on its poses,
+//                    stage 2 scale/gravity/translation, stage 3 refinement with |g|, then
+//                    uncertainty and stability checks.
 //
 // The result is final once status is kSucceeded or kFailed; Reset() starts over.
 

@@ -33,7 +33,7 @@ struct KeyframeOptions {
   /// A frame becomes a keyframe when the mean feature displacement since the last keyframe
   /// reaches this (pixels). Larger than a tracker's keyframe threshold: the extrinsic translation
   /// is observed through the angular acceleration over keyframe triplets, which needs spacing.
-  double min_parallax_px = 30.0;
+  double min_parallax_px = 50.0;
   /// ... or when fewer than this many features are tracked since the last keyframe.
   int min_tracked_features = 40;
   /// ... or when this much time passed since the last keyframe (seconds): bounds the IMU
@@ -64,7 +64,7 @@ struct SfmOptions {
   double max_reprojection_error_px = 3.0;
   /// Keyframes registered by PnP need this many 2D-3D inliers.
   int min_pnp_inliers = 15;
-  int bundle_adjustment_iterations = 20;
+  int bundle_adjustment_iterations = 10;
   /// Longest tracks first, a track enters the SfM while one of its keyframes has fewer than this
   /// many: bounds the cost per attempt and keeps every keyframe covered.
   int max_tracks_per_keyframe = 100;
@@ -76,7 +76,7 @@ struct SfmOptions {
 struct GyroAlignmentOptions {
   /// Yang & Shen's termination: the second-smallest singular value of the stacked quaternion
   /// system must exceed this (rotation excitation; dimensionless, grows with rotation and pairs).
-  double min_rotation_excitation = 0.1;
+  double min_rotation_excitation = 0.05;
   /// Residual angle above which a pair is down-weighted by 1/r in the linear system (degrees).
   double robust_threshold_deg = 1.0;
   /// Standard deviation of a keyframe-to-keyframe camera rotation from the SfM (radians); added to
@@ -95,6 +95,12 @@ struct GyroAlignmentOptions {
   /// Whitened residual (unitless) where the Huber loss starts.
   double huber_threshold = 3.0;
   int max_iterations = 30;
+  /// Joint visual-gyroscope bundle adjustment after the alignment (RefineWithVisualGyroscope):
+  /// solver iterations, 0 = off.
+  int joint_refinement_iterations = 5;
+  /// The feature noise of that adjustment is estimated from the SfM's residuals (robustly, the
+  /// tracks have heavy tails); this is its lower bound (pixels).
+  double min_feature_sigma_px = 0.1;
 
   Status Validate() const;
 };
@@ -112,7 +118,7 @@ struct InertialAlignmentOptions {
   int refinement_iterations = 3;
   /// Yang & Shen's termination: the largest standard deviation of the extrinsic translation must
   /// be below this (metres).
-  double max_translation_sigma_m = 0.03;
+  double max_translation_sigma_m = 0.02;
   /// Relative standard deviation of the scale that is still accepted.
   double max_scale_relative_sigma = 0.02;
   /// Accelerometer-bias estimates beyond this magnitude are implausible (m/s^2).

@@ -1,25 +1,18 @@
 #pragma once
 // The whole estimator's configuration file (configs/euroc_mono.yaml): one mapping per module,
 // `frontend:`, `initializer:` and `backend:`. Absent sections and keys keep the code defaults;
-// unknown keys anywhere are errors naming file, line and key.
+// unknown keys anywhere are errors naming file, line and key. The aggregate itself,
+// vio::PipelineOptions, is library data (vio/backend/pipeline_options.h).
 
 #include <string>
 
 #include <yaml-cpp/yaml.h>
 
-#include "vio/backend/options.h"
+#include "vio/backend/pipeline_options.h"
 #include "vio/core/status.h"
-#include "vio/frontend/options.h"
-#include "vio/initializer/options.h"
 #include "vio/io/yaml_util.h"
 
 namespace vio::io {
-
-struct PipelineOptions {
-  FrontendOptions frontend;
-  InitializerOptions initializer;
-  BackendOptions backend;
-};
 
 Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options);
 /// Reads a configuration file; an empty `path` gives the defaults.

@@ -156,6 +156,11 @@ struct SimulatedSequence {
 /// Trajectory, IMU, ground truth, frame stamps and landmark observations (no images).
 StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario);
 
+/// The same with a caller-supplied trajectory in place of scenario.trajectory (which is then not
+/// used): for motions the scenario kinds do not describe, e.g. the degenerate motions of the
+/// initializer tests. Its t = 0 is scenario.time_origin_ns.
+StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shared_ptr<const Trajectory> trajectory);
+
 /// True pixel of world point p_w in `frame` (exposure pose, the camera's exact model).
 /// False when behind the camera or outside the image.
 bool ProjectToFrame(const SimulatedSequence& sequence, const FeatureFrame& frame, const Eigen::Vector3d& p_w,

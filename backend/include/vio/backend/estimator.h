@@ -1,0 +1,157 @@
+#pragma once
+// Monocular sliding-window visual-inertial estimator (Ceres), with online camera-IMU extrinsic and
+// time-offset refinement and two-way marginalization (Yang & Shen, VII; Qin & Shen, VINS-Mono).
+//
+// State: a window of up to EstimatorOptions::window_size keyframes, each with pose T_w_b and
+// speed-bias [v_w_b, bg, ba] at IMU time t_cam + td_ref (td_ref: the td estimate when the frame
+// entered the window); landmarks as inverse depth anchored in the first state that observes
+// them; one extrinsic T_b_c and one td block. w is the gravity-aligned world of the initializer
+// (z up, gravity [0, 0, -g]). Factor layouts: vio/backend/parameter_blocks.h.
+//
+// Every new frame enters the window as the newest state (predicted by the IMU), new landmarks are
+// triangulated (multi-view DLT, minimum ray angle and depth checks), and the window_size + 1
+// states are optimized (Ceres, DENSE_SCHUR with the inverse depths eliminated first, robust loss,
+// bounded iterations and time). Observations above the outlier threshold and landmarks at
+// implausible depths are then removed. Then, if the window is full:
+//   * the second-newest frame is a keyframe (enough parallax against the third-newest, or too few
+//     common features): the oldest keyframe is marginalized into a linear prior (Schur complement,
+//     first-estimate Jacobians; vio/backend/marginalization.h) together with the landmarks it
+//     hosts that are no longer tracked; the tracked ones move their inverse depth to their next
+//     observation and give up the host observation, so no measurement is counted twice;
+//   * otherwise the second-newest frame's visual measurements are dropped (landmarks it hosted
+//     move to the newest frame) and its IMU preintegration is merged into the next one; prior
+//     information on its blocks is marginalized out of the prior.
+// Start() seeds the prior with the initializer's covariances of T_b_c and td (see
+// EstimatorOptions::calibration_prior_from_initializer).
+//
+// Data flow: AddImu() in strictly increasing IMU time; AddFrame() in strictly increasing camera
+// time, once the IMU reaches RequiredImuTime(t_cam); a frame whose IMU has not arrived yet is
+// rejected with a Status and nothing changes (the caller may retry later). Start() hands over the
+// initializer's window. The estimator has no threads, no I/O, no globals.
+//
+// Failure policy: implausible bias, pose or velocity jumps, too few tracked landmarks, a solver
+// failure, or an IMU gap longer than EstimatorOptions::max_imu_gap_s move the estimator to
+// EstimatorStatus::kFailed with a named reason; it then ignores frames until Reset() (the caller
+// re-initializes). Bad input (non-finite or out-of-order samples and frames) is rejected with a
+// Status and changes nothing.
+
+#include <deque>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "vio/backend/options.h"
+#include "vio/core/imu.h"
+#include "vio/core/preintegration.h"
+#include "vio/core/se3.h"
+#include "vio/core/status.h"
+#include "vio/frontend/feature_tracker.h"
+#include "vio/initializer/initializer.h"
+
+namespace vio {
+
+/// What the estimator knows about the sensors (monocular).
+struct EstimatorSensors {
+  /// Mean focal length (pixels): converts pixel sigmas and thresholds to the normalized plane.
+  double focal_length_px = 460.0;
+  ImuNoise imu_noise;
+
+  Status Validate() const;
+};
+
+enum class EstimatorStatus { kNotStarted, kTracking, kFailed };
+/// "not_started" / "tracking" / "failed".
+std::string ToString(EstimatorStatus status);
+
+/// Why the estimator failed (kNone while tracking).
+enum class EstimatorFailure {
+  kNone,
+  kTooFewTracks,        ///< Fewer than EstimatorOptions::min_tracked_landmarks usable landmarks.
+  kImuGap,              ///< IMU gap longer than max_imu_gap_s between two states.
+  kSolverFailed,        ///< Ceres reported failure or a non-finite state.
+  kBiasImplausible,     ///< |ba| or |bg| beyond the configured bounds.
+  kStateJump,           ///< Position / rotation / velocity change between solves beyond bounds.
+};
+/// snake_case, e.g. "too_few_tracks".
+std::string ToString(EstimatorFailure failure);
+
+/// Which marginalization the last frame caused.
+enum class MarginalizationKind { kNone, kOldest, kSecondNewest };
+
+/// The estimate after one AddFrame().
+struct EstimatorFrameOutput {
+  double t_cam = 0.0;  ///< camera-clock stamp (s)
+  double t_imu = 0.0;  ///< IMU time of the state: t_cam + td_ref
+  Pose T_w_b;
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+  Pose T_b_c;
+  double td = 0.0;  ///< current time-offset estimate (s)
+  MarginalizationKind marginalization = MarginalizationKind::kNone;
+  int num_landmarks = 0;          ///< landmarks in the optimization
+  int num_outliers_removed = 0;   ///< observations removed after this solve
+  int solver_iterations = 0;
+  double solve_ms = 0.0;          ///< wall-clock of ceres::Solve
+  /// Processor time of ceres::Solve (std::clock): equals solve_ms on an otherwise idle core, and
+  /// stays meaningful when other processes share the CPU.
+  double solve_cpu_ms = 0.0;
+  double marginalization_ms = 0.0;
+  double total_ms = 0.0;          ///< the whole AddFrame()
+};
+
+/// An IMU-rate propagation of the newest state (between frames).
+struct PropagatedState {
+  double t_imu = 0.0;
+  NavState state;
+};
+
+class SlidingWindowEstimator {
+ public:
+  static StatusOr<SlidingWindowEstimator> Create(const BackendOptions& options, const EstimatorSensors& sensors);
+
+  SlidingWindowEstimator(SlidingWindowEstimator&&) noexcept;
+  SlidingWindowEstimator& operator=(SlidingWindowEstimator&&) noexcept;
+  ~SlidingWindowEstimator();
+
+  /// Buffers an IMU sample: while tracking from the newest state on (preintegrations keep their own
+  /// samples), before Start() the last EstimatorOptions::max_imu_buffer_s. Updates propagated()
+  /// while tracking. Non-finite or not strictly increasing samples are rejected and ignored.
+  Status AddImu(const ImuSample& sample);
+
+  /// Starts from the initializer's estimate. `frames` are the tracked frames of (at least) the
+  /// estimate's keyframes, matched by time (TrackedFrame::t == KeyframeState::t_cam); the newest
+  /// EstimatorOptions::window_size keyframes form the window, their landmarks come from
+  /// InitEstimate::points_w. The IMU must already cover the keyframes.
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames);
+
+  /// Adds the next frame (after the newest state), optimizes and marginalizes. While not tracking
+  /// this returns an error Status. A frame with no features is accepted (IMU only, merged into the
+  /// next frame) and counts as a weak frame (EstimatorOptions::max_weak_frames). When the frame
+  /// makes the estimator fail, the error Status carries failure_message() and status() is kFailed.
+  /// Features must be ordered by strictly increasing id with finite coordinates and velocities.
+  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame);
+
+  EstimatorStatus status() const;
+  EstimatorFailure failure() const;
+  /// Human-readable detail of the failure (empty while tracking).
+  const std::string& failure_message() const;
+  /// The newest state propagated with the IMU to the latest sample (unset unless tracking).
+  const std::optional<PropagatedState>& propagated() const;
+  /// IMU time (t_cam + td) that the latest IMU sample must reach before AddFrame(t_cam).
+  double RequiredImuTime(double t_cam) const;
+
+  /// Forgets the window, the prior and the buffered IMU (options and sensors kept).
+  void Reset();
+
+ private:
+  struct Impl;
+  explicit SlidingWindowEstimator(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vio

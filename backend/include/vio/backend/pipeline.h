@@ -1,0 +1,140 @@
+#pragma once
+// The monocular VIO pipeline: feature tracker (camera 0) -> staged initializer -> sliding-window
+// estimator, with re-initialization after an estimator failure.
+//
+// Data flow. IMU samples (IMU clock, strictly increasing) and frames (camera clock, strictly
+// increasing: images through AddImage, or already tracked frames through AddTrackedFrame) may
+// arrive in any interleaving. A frame waits in a bounded queue until the IMU covers its exposure:
+//   * before initialization: t_cam + td_guess + InitializerOptions::gyro.max_abs_td_s when the time
+//     offset is estimated (the exposure may lie anywhere within the initializer's |td| bound), and
+//     t_cam + td_guess when it is fixed;
+//   * while tracking: SlidingWindowEstimator::RequiredImuTime(t_cam).
+// Queued frames are then processed in order, synchronously, inside AddImu / AddImage /
+// AddTrackedFrame. Flush() processes what is left at the end of the data.
+//
+// Stages. Frames go to the Initializer until it succeeds; the recent tracked frames are kept so
+// that the estimator starts from the initializer's window (SlidingWindowEstimator::Start). Then
+// frames go to the estimator. When the estimator fails (its named EstimatorFailure is logged), the
+// estimator and the initializer are reset and initialization starts over from the next frame; the
+// world frame of the new estimate is the new initializer's. An initializer that gives up
+// (InitStatus::kFailed, only with ConvergenceOptions::max_data_time_s > 0) is restarted likewise.
+//
+// Every processed or dropped frame yields one PipelineFrameOutput, collected by TakeOutputs().
+// No threads, no I/O, no globals: the caller owns the loop (a driver thread or a dataset reader).
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "vio/backend/estimator.h"
+#include "vio/backend/pipeline_options.h"
+#include "vio/core/calibration.h"
+#include "vio/core/imu.h"
+#include "vio/core/status.h"
+#include "vio/frontend/feature_tracker.h"
+#include "vio/initializer/initializer.h"
+
+namespace vio {
+
+/// What the pipeline is told about the sensors (e.g. a dataset's sensor.yaml files).
+struct PipelineSensors {
+  /// Camera 0. Intrinsics are used as given. T_b_c and td are guesses: InitializerOptions'
+  /// extrinsic_mode and td_mode decide whether they are fixed, refined from, or ignored.
+  CameraCalibration camera;
+  ImuNoise imu_noise;
+
+  /// Camera model valid, pose and td finite, noise densities valid; names the failing field.
+  Status Validate() const;
+};
+
+enum class PipelineStage {
+  kInitializing,  ///< The frame went to the initializer (see init_status; kSucceeded at hand-over).
+  kTracking,      ///< The estimator processed the frame (estimate set).
+  kReset,         ///< The estimator failed at this frame; estimator and initializer were reset.
+  kRejected,      ///< The frame was dropped: bad image, frontend or estimator rejection, queue overflow.
+};
+/// "initializing" / "tracking" / "reset" / "rejected".
+std::string ToString(PipelineStage stage);
+
+/// Wall-clock time spent on one frame (milliseconds).
+struct PipelineTimes {
+  double frontend_ms = 0.0;     ///< FeatureTracker::Process (0 for AddTrackedFrame input).
+  double initializer_ms = 0.0;  ///< Initializer::AddFrame, and the hand-over to the estimator.
+  double estimator_ms = 0.0;    ///< SlidingWindowEstimator::AddFrame (or Start at hand-over).
+  double total_ms = 0.0;        ///< The whole frame, bookkeeping included.
+};
+
+/// The outcome of one frame.
+struct PipelineFrameOutput {
+  double t_cam = 0.0;  ///< Camera-clock stamp (s).
+  PipelineStage stage = PipelineStage::kInitializing;
+  int num_features = 0;  ///< Tracked features in the frame.
+  /// The state at this frame: the estimator's while tracking; at hand-over, the initializer's
+  /// estimate of the newest keyframe (this frame) with zero solver figures. Unset otherwise.
+  std::optional<EstimatorFrameOutput> estimate;
+  /// The initializer's state after this frame (the last one it had while tracking).
+  InitStatus init_status = InitStatus::kWaitingForData;
+  InitFailure init_reason = InitFailure::kNone;
+  /// kReset: why the estimator failed (kNone otherwise).
+  EstimatorFailure estimator_failure = EstimatorFailure::kNone;
+  /// What happened, in words: the initializer's message, the failure or the rejection reason.
+  std::string message;
+  PipelineTimes times;
+};
+
+/// Counts since Create().
+struct PipelineStats {
+  int frames_received = 0;
+  int frames_rejected = 0;
+  int initializations = 0;    ///< Hand-overs to the estimator.
+  int resets = 0;             ///< Estimator failures followed by re-initialization.
+  int initializer_restarts = 0;  ///< Initializer gave up (kFailed) or the hand-over failed.
+  int imu_rejected = 0;
+};
+
+class VioPipeline {
+ public:
+  /// Frames waiting for IMU beyond this count are dropped, oldest first (3.2 s at 20 Hz).
+  static constexpr int kMaxQueuedFrames = 64;
+
+  static StatusOr<VioPipeline> Create(const PipelineOptions& options, const PipelineSensors& sensors);
+
+  VioPipeline(VioPipeline&&) noexcept;
+  VioPipeline& operator=(VioPipeline&&) noexcept;
+  ~VioPipeline();
+
+  /// A sample in strictly increasing IMU time; a non-finite or out-of-order one is rejected with
+  /// a Status and changes nothing. Processes the frames this sample releases. Should the stage it
+  /// goes to (initializer or estimator) refuse an accepted sample, that stage's Status is logged
+  /// and returned.
+  Status AddImu(const ImuSample& sample);
+  /// An 8-bit grey image of camera 0 stamped `t_cam` (camera clock, s); the pixels are copied.
+  /// A non-finite or non-increasing stamp is rejected with a Status; image content is checked by
+  /// the tracker when the frame is processed (a bad image gives a kRejected output).
+  Status AddImage(double t_cam, const cv::Mat& image);
+  /// A frame already tracked (undistorted normalized coordinates, ids stable across frames), e.g.
+  /// from a simulator or another tracker; same time rules as AddImage.
+  Status AddTrackedFrame(const TrackedFrame& frame);
+  /// End of data: processes every queued frame with the IMU there is.
+  void Flush();
+
+  /// Outputs of the frames processed since the last call, in order. The caller drains them.
+  std::vector<PipelineFrameOutput> TakeOutputs();
+
+  bool tracking() const;
+  /// The newest state propagated with the IMU to the latest sample (unset unless tracking).
+  const std::optional<PropagatedState>& propagated() const;
+  /// The initializer's current result (after a hand-over: the result that handed over).
+  const InitResult& init_result() const;
+  const PipelineStats& stats() const;
+
+ private:
+  struct Impl;
+  explicit VioPipeline(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vio

@@ -1,0 +1,506 @@
+#include "vio/backend/estimator.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <utility>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include "estimator_impl.h"
+#include "vio/core/so3.h"
+#include "vio/core/time.h"
+
+namespace vio {
+namespace {
+
+using estimator_internal::FrameState;
+
+// Two camera stamps closer than this (s) name the same frame (Start() matching).
+constexpr double kSameStampTolerance = 1e-6;
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string Seconds(double t) {
+  std::ostringstream out;
+  out.precision(9);
+  out << std::fixed << t << " s";
+  return out.str();
+}
+
+std::unique_ptr<ceres::LossFunction> MakeLoss(const EstimatorOptions& o) {
+  // The residuals are whitened (pixel sigmas): the scale is loss_scale_px in those units.
+  const double scale = o.loss_scale_px / o.pixel_sigma;
+  if (o.robust_loss == RobustLoss::kCauchy) return std::make_unique<ceres::CauchyLoss>(scale);
+  return std::make_unique<ceres::HuberLoss>(scale);
+}
+
+Status CheckFeatures(const TrackedFrame& frame) {
+  for (size_t i = 0; i < frame.features.size(); ++i) {
+    const FeatureObservation& f = frame.features[i];
+    if (!f.normalized.allFinite() || !f.velocity.allFinite()) {
+      return Status::Error("frame at " + Seconds(frame.t) + ": feature " + std::to_string(f.id) +
+                           " has a non-finite normalized position or velocity");
+    }
+    if (i > 0 && f.id <= frame.features[i - 1].id) {
+      return Status::Error("frame at " + Seconds(frame.t) + ": feature ids are not strictly increasing (" +
+                           std::to_string(frame.features[i - 1].id) + " then " + std::to_string(f.id) + ")");
+    }
+  }
+  return Status::Ok();
+}
+
+// One midpoint step of the navigation state over [a.t, b.t].
+void IntegrateStep(const ImuSample& a, const ImuSample& b, const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
+                   NavState* s) {
+  const double dt = b.t - a.t;
+  const Eigen::Quaterniond q0 = s->q_w_b;
+  const Eigen::Quaterniond q1 = (q0 * so3::ExpQuaternion((0.5 * (a.gyro + b.gyro) - bg) * dt)).normalized();
+  const Eigen::Vector3d acc_w = 0.5 * (q0 * (a.accel - ba) + q1 * (b.accel - ba)) + GravityWorld();
+  s->p_w_b += s->v_w_b * dt + 0.5 * acc_w * dt * dt;
+  s->v_w_b += acc_w * dt;
+  s->q_w_b = q1;
+}
+
+}  // namespace
+
+std::string ToString(EstimatorStatus status) {
+  switch (status) {
+    case EstimatorStatus::kNotStarted:
+      return "not_started";
+    case EstimatorStatus::kTracking:
+      return "tracking";
+    case EstimatorStatus::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+std::string ToString(EstimatorFailure failure) {
+  switch (failure) {
+    case EstimatorFailure::kNone:
+      return "none";
+    case EstimatorFailure::kTooFewTracks:
+      return "too_few_tracks";
+    case EstimatorFailure::kImuGap:
+      return "imu_gap";
+    case EstimatorFailure::kSolverFailed:
+      return "solver_failed";
+    case EstimatorFailure::kBiasImplausible:
+      return "bias_implausible";
+    case EstimatorFailure::kStateJump:
+      return "state_jump";
+  }
+  return "unknown";
+}
+
+Status EstimatorSensors::Validate() const {
+  if (!(std::isfinite(focal_length_px) && focal_length_px > 0.0)) {
+    return Status::Error("estimator sensors: focal_length_px must be finite and > 0, got " +
+                         std::to_string(focal_length_px));
+  }
+  if (Status s = imu_noise.Validate(); !s.ok()) return Status::Error("estimator sensors: " + s.message());
+  return Status::Ok();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Impl: input, IMU and failure handling.
+
+SlidingWindowEstimator::Impl::Impl(const BackendOptions& o, const EstimatorSensors& s)
+    : options(o), sensors(s), loss(MakeLoss(o.estimator)) {}
+
+Status SlidingWindowEstimator::Impl::Fail(EstimatorFailure reason, const std::string& message) {
+  status = EstimatorStatus::kFailed;
+  failure = reason;
+  failure_message = ToString(reason) + ": " + message;
+  propagated.reset();
+  LOG(WARNING) << "estimator failed: " << failure_message;
+  return Status::Error("estimator failed: " + failure_message);
+}
+
+void SlidingWindowEstimator::Impl::Reset() {
+  status = EstimatorStatus::kNotStarted;
+  failure = EstimatorFailure::kNone;
+  failure_message.clear();
+  imu.clear();
+  frames.clear();
+  landmarks.clear();
+  extrinsic = ToPoseBlock(Pose());
+  td = 0.0;
+  priors.clear();
+  weak_frames = 0;
+  propagated.reset();
+  propagated_last_sample.reset();
+}
+
+Status SlidingWindowEstimator::Impl::AddImu(const ImuSample& sample) {
+  if (!std::isfinite(sample.t) || !sample.gyro.allFinite() || !sample.accel.allFinite()) {
+    return Status::Error("IMU sample at " + Seconds(sample.t) + " is not finite (t, gyro or accel); ignored");
+  }
+  if (!imu.empty() && sample.t <= imu.back().t) {
+    return Status::Error("IMU sample at " + Seconds(sample.t) + " is not after the previous one at " +
+                         Seconds(imu.back().t) + "; ignored");
+  }
+  imu.push_back(sample);
+  if (status == EstimatorStatus::kTracking) {
+    PropagateTo(sample);
+  } else {
+    while (imu.size() > 2 && imu.back().t - imu[1].t > opts().max_imu_buffer_s) imu.pop_front();
+  }
+  return Status::Ok();
+}
+
+std::vector<ImuSample> SlidingWindowEstimator::Impl::ImuSlice(double t0, double t1) const {
+  auto begin = std::upper_bound(imu.begin(), imu.end(), t0, [](double t, const ImuSample& s) { return t < s.t; });
+  if (begin != imu.begin()) --begin;
+  auto end = std::lower_bound(imu.begin(), imu.end(), t1, [](const ImuSample& s, double t) { return s.t < t; });
+  if (end != imu.end()) ++end;
+  return std::vector<ImuSample>(begin, end);
+}
+
+Eigen::Vector3d SlidingWindowEstimator::Impl::GyroAt(double t) const {
+  const std::vector<ImuSample> s = ImuSlice(t, t);
+  if (s.size() == 1) return s.front().gyro;
+  return InterpolateImu(s.front(), s.back(), std::clamp(t, s.front().t, s.back().t)).gyro;
+}
+
+double SlidingWindowEstimator::Impl::LongestImuGap(double t0, double t1) const {
+  const std::vector<ImuSample> s = ImuSlice(t0, t1);
+  double gap = 0.0;
+  for (size_t i = 1; i < s.size(); ++i) gap = std::max(gap, s[i].t - s[i - 1].t);
+  return gap;
+}
+
+void SlidingWindowEstimator::Impl::TrimImu() {
+  // Preintegrations keep their own samples: only the newest state's future needs the buffer.
+  const double t_keep = frames.back()->t_imu();
+  while (imu.size() > 1 && imu[1].t <= t_keep) imu.pop_front();
+}
+
+void SlidingWindowEstimator::Impl::PropagateFromNewest() {
+  const FrameState& newest = *frames.back();
+  propagated = PropagatedState{newest.t_imu(), newest.nav_state()};
+  const std::vector<ImuSample> s = ImuSlice(newest.t_imu(), newest.t_imu());
+  propagated_last_sample.reset();
+  if (s.empty()) return;
+  ImuSample start = s.size() == 1 ? s.front() : InterpolateImu(s.front(), s.back(), newest.t_imu());
+  start.t = newest.t_imu();
+  propagated_last_sample = start;
+  for (const ImuSample& sample : imu) {
+    if (sample.t > newest.t_imu()) PropagateTo(sample);
+  }
+}
+
+void SlidingWindowEstimator::Impl::PropagateTo(const ImuSample& sample) {
+  if (!propagated || !propagated_last_sample || sample.t <= propagated_last_sample->t) return;
+  const FrameState& newest = *frames.back();
+  IntegrateStep(*propagated_last_sample, sample, newest.bg(), newest.ba(), &propagated->state);
+  propagated->t_imu = sample.t;
+  propagated_last_sample = sample;
+}
+
+Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& tracked) {
+  if (status != EstimatorStatus::kNotStarted) {
+    return Status::Error("estimator Start(): already " + ToString(status) + "; call Reset() first");
+  }
+  if (estimate.keyframes.size() < 2) return Status::Error("estimator Start(): the estimate has fewer than 2 keyframes");
+  if (!std::isfinite(estimate.td) || !estimate.T_b_c.p().allFinite() || !estimate.T_b_c.q().coeffs().allFinite() ||
+      !estimate.bg.allFinite() || !estimate.ba.allFinite()) {
+    return Status::Error("estimator Start(): non-finite extrinsic, time offset or biases in the estimate");
+  }
+  const size_t count = std::min<size_t>(estimate.keyframes.size(), static_cast<size_t>(opts().window_size));
+  const std::vector<KeyframeState> keyframes(estimate.keyframes.end() - count, estimate.keyframes.end());
+  std::vector<const TrackedFrame*> matched;
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    const KeyframeState& kf = keyframes[k];
+    if (!kf.T_w_b.p().allFinite() || !kf.T_w_b.q().coeffs().allFinite() || !kf.v_w_b.allFinite() ||
+        !std::isfinite(kf.t_cam)) {
+      return Status::Error("estimator Start(): keyframe " + std::to_string(k) + " is not finite");
+    }
+    if (k > 0 && kf.t_cam <= keyframes[k - 1].t_cam) {
+      return Status::Error("estimator Start(): keyframe times are not strictly increasing at " + Seconds(kf.t_cam));
+    }
+    const auto it = std::find_if(tracked.begin(), tracked.end(), [&](const TrackedFrame& f) {
+      return std::abs(f.t - kf.t_cam) < kSameStampTolerance;
+    });
+    if (it == tracked.end()) {
+      return Status::Error("estimator Start(): no tracked frame for the keyframe at " + Seconds(kf.t_cam));
+    }
+    if (Status s = CheckFeatures(*it); !s.ok()) return Status::Error("estimator Start(): " + s.message());
+    matched.push_back(&*it);
+  }
+  const double t_first = keyframes.front().t_cam + estimate.td;
+  const double t_last = keyframes.back().t_cam + estimate.td;
+  if (imu.empty() || imu.front().t > t_first || imu.back().t < t_last) {
+    return Status::Error("estimator Start(): the IMU buffer does not cover the keyframes' IMU times [" +
+                         Seconds(t_first) + ", " + Seconds(t_last) + "]");
+  }
+  if (const double gap = LongestImuGap(t_first, t_last); gap > opts().max_imu_gap_s) {
+    return Status::Error("estimator Start(): IMU gap of " + Seconds(gap) + " within the keyframes");
+  }
+
+  td = estimate.td;
+  extrinsic = ToPoseBlock(estimate.T_b_c);
+  for (size_t k = 0; k < keyframes.size(); ++k) {
+    auto state = std::make_unique<FrameState>();
+    state->t_cam = keyframes[k].t_cam;
+    state->td_ref = td;
+    state->pose = ToPoseBlock(keyframes[k].T_w_b);
+    state->speed_bias << keyframes[k].v_w_b, estimate.bg, estimate.ba;
+    state->gyro = GyroAt(state->t_imu());
+    state->num_features = static_cast<int>(matched[k]->features.size());
+    if (k > 0) {
+      const double t0 = frames.back()->t_imu();
+      StatusOr<ImuPreintegration> pre =
+          ImuPreintegration::Create(ImuSlice(t0, state->t_imu()), t0, state->t_imu(), sensors.imu_noise, estimate.bg,
+                                    estimate.ba);
+      if (!pre.ok()) {
+        frames.clear();
+        return Status::Error("estimator Start(): " + pre.status().message());
+      }
+      state->preintegration = std::make_shared<ImuPreintegration>(std::move(pre).value());
+    }
+    frames.push_back(std::move(state));
+    AddObservations(*matched[k], frames.back().get());
+  }
+  // Landmarks the initializer triangulated start from its points; the others are triangulated here.
+  const Pose T_b_c = FromPoseBlock(extrinsic.data());
+  for (auto& [id, landmark] : landmarks) {
+    const auto point = estimate.points_w.find(id);
+    if (point == estimate.points_w.end()) continue;
+    const estimator_internal::Ray host =
+        estimator_internal::ObservationRay(landmark.observations.front(), T_b_c, td, opts().reprojection_model);
+    const double depth = (host.T_w_c.Inverse() * point->second).z();
+    if (depth >= opts().min_depth_m && depth <= opts().max_depth_m) {
+      landmark.inverse_depth = 1.0 / depth;
+      landmark.triangulated = true;
+    }
+  }
+  TriangulateNew();
+  if (opts().calibration_prior_from_initializer) {
+    StatusOr<std::shared_ptr<const LinearPrior>> calibration_prior = CalibrationPrior(estimate);
+    if (!calibration_prior.ok()) return Status::Error("estimator Start(): " + calibration_prior.status().message());
+    if (*calibration_prior) priors.push_back(*calibration_prior);
+  }
+  status = EstimatorStatus::kTracking;
+  TrimImu();
+  PropagateFromNewest();
+  return Status::Ok();
+}
+
+StatusOr<std::shared_ptr<const LinearPrior>> SlidingWindowEstimator::Impl::CalibrationPrior(
+    const InitEstimate& estimate) {
+  // Rows of the square-root information of each positive-definite covariance block.
+  struct Part {
+    Eigen::MatrixXd covariance;
+    int column;  ///< first tangent column: [dp (0-2), dtheta (3-5)] of T_b_c, then td (6)
+  };
+  std::vector<Part> parts;
+  if (opts().estimate_extrinsic) {
+    parts.push_back({estimate.p_b_c_covariance, 0});
+    parts.push_back({estimate.R_b_c_covariance, 3});
+  }
+  if (opts().estimate_td) parts.push_back({Eigen::MatrixXd::Constant(1, 1, estimate.td_variance), 6});
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(0, 7);
+  for (const Part& part : parts) {
+    if (!part.covariance.allFinite()) return Status::Error("initializer covariance is not finite");
+    if (part.covariance.isZero(0.0)) continue;
+    const Eigen::LLT<Eigen::MatrixXd> llt(part.covariance.inverse());
+    if (llt.info() != Eigen::Success || !part.covariance.inverse().allFinite()) {
+      return Status::Error("initializer covariance of the calibration is not positive definite");
+    }
+    const Eigen::MatrixXd rows = llt.matrixU();  // U^T U = covariance^-1
+    J.conservativeResize(J.rows() + rows.rows(), Eigen::NoChange);
+    J.bottomRows(rows.rows()).setZero();
+    J.bottomRows(rows.rows()).middleCols(part.column, rows.cols()) = rows;
+  }
+  if (J.rows() == 0) return std::shared_ptr<const LinearPrior>();
+  std::vector<PriorBlock> blocks(2);
+  blocks[0].values = extrinsic.data();
+  blocks[0].type = PriorBlockType::kPose;
+  blocks[0].x0 = extrinsic;
+  blocks[1].values = &td;
+  blocks[1].x0 = Eigen::VectorXd::Constant(1, td);
+  StatusOr<LinearPrior> result = LinearPrior::Create(std::move(blocks), J, Eigen::VectorXd::Zero(J.rows()));
+  if (!result.ok()) return result.status();
+  return std::make_shared<const LinearPrior>(std::move(result).value());
+}
+
+Status SlidingWindowEstimator::Impl::CheckSolvedState(const FrameState& previous, const FrameState* previous_now) {
+  for (const auto& f : frames) {
+    if (!f->pose.allFinite() || !f->speed_bias.allFinite()) {
+      return Fail(EstimatorFailure::kSolverFailed, "non-finite state at " + Seconds(f->t_cam));
+    }
+  }
+  if (!extrinsic.allFinite() || !std::isfinite(td)) {
+    return Fail(EstimatorFailure::kSolverFailed, "non-finite extrinsic or time offset");
+  }
+  const FrameState& newest = *frames.back();
+  if (newest.bg().norm() > opts().max_gyro_bias) {
+    return Fail(EstimatorFailure::kBiasImplausible, "|bg| = " + std::to_string(newest.bg().norm()) + " rad/s");
+  }
+  if (newest.ba().norm() > opts().max_accel_bias) {
+    return Fail(EstimatorFailure::kBiasImplausible, "|ba| = " + std::to_string(newest.ba().norm()) + " m/s^2");
+  }
+  {
+    const double dp = (previous_now->T_w_b().p() - previous.T_w_b().p()).norm();
+    const double dr = so3::AngularDistance(previous_now->T_w_b().q(), previous.T_w_b().q()) * 180.0 / M_PI;
+    const double dv = (previous_now->v_w_b() - previous.v_w_b()).norm();
+    if (dp > opts().max_position_jump_m || dr > opts().max_rotation_jump_deg || dv > opts().max_velocity_jump_m_s) {
+      return Fail(EstimatorFailure::kStateJump, "the state at " + Seconds(previous.t_cam) + " moved by " +
+                                                    std::to_string(dp) + " m, " + std::to_string(dr) + " deg, " +
+                                                    std::to_string(dv) + " m/s in one solve");
+    }
+  }
+  return Status::Ok();
+}
+
+EstimatorFrameOutput SlidingWindowEstimator::Impl::MakeOutput() const {
+  const FrameState& newest = *frames.back();
+  EstimatorFrameOutput out;
+  out.t_cam = newest.t_cam;
+  out.t_imu = newest.t_imu();
+  out.T_w_b = newest.T_w_b();
+  out.v_w_b = newest.v_w_b();
+  out.bg = newest.bg();
+  out.ba = newest.ba();
+  out.T_b_c = FromPoseBlock(extrinsic.data());
+  out.td = td;
+  return out;
+}
+
+StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const TrackedFrame& frame) {
+  const auto start_time = std::chrono::steady_clock::now();
+  if (status != EstimatorStatus::kTracking) {
+    return Status::Error("estimator AddFrame(): not tracking (" + ToString(status) +
+                         (status == EstimatorStatus::kFailed ? ", " + failure_message + "; call Reset()" : "") + ")");
+  }
+  if (!std::isfinite(frame.t)) return Status::Error("estimator AddFrame(): frame time is not finite");
+  const FrameState& last = *frames.back();
+  if (frame.t <= last.t_cam) {
+    return Status::Error("estimator AddFrame(): frame at " + Seconds(frame.t) + " is not after the newest state at " +
+                         Seconds(last.t_cam) + "; ignored");
+  }
+  if (Status s = CheckFeatures(frame); !s.ok()) return Status::Error("estimator AddFrame(): " + s.message());
+  const double t_imu = frame.t + td;
+  if (t_imu <= last.t_imu()) {
+    // Only when td dropped by more than the frame interval since the newest state was added.
+    return Status::Error("estimator AddFrame(): frame at " + Seconds(frame.t) + " maps to IMU time " +
+                         Seconds(t_imu) + ", not after the newest state's; ignored");
+  }
+  if (imu.empty() || imu.back().t < t_imu) {
+    return Status::Error("estimator AddFrame(): IMU up to " + Seconds(t_imu) + " has not arrived (latest " +
+                         (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later");
+  }
+  if (const double gap = LongestImuGap(last.t_imu(), t_imu); gap > opts().max_imu_gap_s) {
+    return Fail(EstimatorFailure::kImuGap, "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t));
+  }
+  StatusOr<ImuPreintegration> pre =
+      ImuPreintegration::Create(ImuSlice(last.t_imu(), t_imu), last.t_imu(), t_imu, sensors.imu_noise, last.bg(), last.ba());
+  if (!pre.ok()) return Status::Error("estimator AddFrame(): " + pre.status().message());
+
+  auto state = std::make_unique<FrameState>();
+  state->t_cam = frame.t;
+  state->td_ref = td;
+  state->preintegration = std::make_shared<ImuPreintegration>(std::move(pre).value());
+  const NavState predicted = state->preintegration->Predict(last.nav_state(), last.bg(), last.ba(), GravityWorld());
+  state->pose = ToPoseBlock(Pose(predicted.q_w_b, predicted.p_w_b));
+  state->speed_bias << predicted.v_w_b, last.bg(), last.ba();
+  state->gyro = GyroAt(t_imu);
+  state->num_features = static_cast<int>(frame.features.size());
+  // The previous newest state before this solve, for the jump check.
+  FrameState previous_before;
+  previous_before.t_cam = last.t_cam;
+  previous_before.pose = last.pose;
+  previous_before.speed_bias = last.speed_bias;
+  const FrameState* previous_newest = &last;
+  frames.push_back(std::move(state));
+  AddObservations(frame, frames.back().get());
+  TriangulateNew();
+  ReintegrateIfNeeded();
+
+  const std::vector<Landmark*> selected = SelectLandmarks();
+  const SolveReport report = Solve(selected);
+  if (!report.usable) return Fail(EstimatorFailure::kSolverFailed, report.message);
+  if (Status s = CheckSolvedState(previous_before, previous_newest); !s.ok()) return s;
+  const int outliers = RemoveOutliers(selected);
+
+  const FrameState* newest = frames.back().get();
+  int tracked = 0;
+  for (const auto& [id, landmark] : landmarks) {
+    if (landmark.triangulated && static_cast<int>(landmark.observations.size()) >= opts().min_observations &&
+        landmark.observations.back().frame == newest) {
+      ++tracked;
+    }
+  }
+  weak_frames = tracked < opts().min_tracked_landmarks ? weak_frames + 1 : 0;
+  if (weak_frames > opts().max_weak_frames) {
+    return Fail(EstimatorFailure::kTooFewTracks, std::to_string(tracked) + " landmarks in the frame at " +
+                                                     Seconds(frame.t) + " for " + std::to_string(weak_frames) +
+                                                     " frames in a row");
+  }
+
+  EstimatorFrameOutput out = MakeOutput();
+  out.num_landmarks = static_cast<int>(selected.size());
+  out.num_outliers_removed = outliers;
+  out.solver_iterations = report.iterations;
+  out.solve_ms = report.solve_ms;
+  out.solve_cpu_ms = report.solve_cpu_ms;
+  if (static_cast<int>(frames.size()) > opts().window_size) {
+    const auto marg_start = std::chrono::steady_clock::now();
+    const bool keyframe = SecondNewestIsKeyframe();
+    const Status s = keyframe ? MarginalizeOldest() : MarginalizeSecondNewest();
+    if (!s.ok()) return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
+    out.marginalization = keyframe ? MarginalizationKind::kOldest : MarginalizationKind::kSecondNewest;
+    out.marginalization_ms = MsSince(marg_start);
+  }
+  TrimImu();
+  PropagateFromNewest();
+  out.total_ms = MsSince(start_time);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Public API.
+
+StatusOr<SlidingWindowEstimator> SlidingWindowEstimator::Create(const BackendOptions& options,
+                                                                const EstimatorSensors& sensors) {
+  if (Status s = options.Validate(); !s.ok()) return Status::Error("backend options: " + s.message());
+  if (Status s = sensors.Validate(); !s.ok()) return s;
+  return SlidingWindowEstimator(std::make_unique<Impl>(options, sensors));
+}
+
+SlidingWindowEstimator::SlidingWindowEstimator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+SlidingWindowEstimator::SlidingWindowEstimator(SlidingWindowEstimator&&) noexcept = default;
+SlidingWindowEstimator& SlidingWindowEstimator::operator=(SlidingWindowEstimator&&) noexcept = default;
+SlidingWindowEstimator::~SlidingWindowEstimator() = default;
+
+Status SlidingWindowEstimator::AddImu(const ImuSample& sample) { return impl_->AddImu(sample); }
+
+Status SlidingWindowEstimator::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) {
+  const Status s = impl_->Start(estimate, frames);
+  if (!s.ok()) {
+    // Leave nothing half-built behind; the buffered IMU stays for another attempt.
+    impl_->frames.clear();
+    impl_->landmarks.clear();
+    impl_->priors.clear();
+  }
+  return s;
+}
+
+StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::AddFrame(const TrackedFrame& frame) {
+  return impl_->AddFrame(frame);
+}
+
+EstimatorStatus SlidingWindowEstimator::status() const { return impl_->status; }
+EstimatorFailure SlidingWindowEstimator::failure() const { return impl_->failure; }
+const std::string& SlidingWindowEstimator::failure_message() const { return impl_->failure_message; }
+const std::optional<PropagatedState>& SlidingWindowEstimator::propagated() const { return impl_->propagated; }
+double SlidingWindowEstimator::RequiredImuTime(double t_cam) const { return CameraToImuTime(t_cam, impl_->td); }
+void SlidingWindowEstimator::Reset() { impl_->Reset(); }
+
+}  // namespace vio

@@ -1,0 +1,120 @@
+#pragma once
+// Internal: the state of SlidingWindowEstimator and its steps, split over
+//   estimator.cc          public API, input checks, IMU buffer, propagation, failure checks
+//   estimator_problem.cc  Ceres problem building, the solve, outlier removal
+//   estimator_window.cc   landmark bookkeeping, keyframe test, two-way marginalization
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <ceres/loss_function.h>
+#include <ceres/problem.h>
+
+#include "estimator_types.h"
+#include "vio/backend/estimator.h"
+#include "vio/backend/linear_prior.h"
+#include "vio/backend/pose_manifold.h"
+
+namespace vio {
+
+struct SlidingWindowEstimator::Impl {
+  using FrameState = estimator_internal::FrameState;
+  using Landmark = estimator_internal::Landmark;
+
+  Impl(const BackendOptions& options, const EstimatorSensors& sensors);
+
+  const EstimatorOptions& opts() const { return options.estimator; }
+
+  // --- estimator.cc ---
+  Status AddImu(const ImuSample& sample);
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames);
+  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame);
+  void Reset();
+  /// Moves to kFailed; the returned Status carries the message.
+  Status Fail(EstimatorFailure reason, const std::string& message);
+  /// Samples from the last one at or before t0 to the first one at or after t1.
+  std::vector<ImuSample> ImuSlice(double t0, double t1) const;
+  /// Gyro reading at time t (interpolated; the buffer must bracket t).
+  Eigen::Vector3d GyroAt(double t) const;
+  /// Longest interval between consecutive samples over [t0, t1] (s).
+  double LongestImuGap(double t0, double t1) const;
+  void TrimImu();
+  /// The prior on T_b_c and td from the initializer's covariances (none when they are all zero).
+  StatusOr<std::shared_ptr<const LinearPrior>> CalibrationPrior(const InitEstimate& estimate);
+  void PropagateFromNewest();
+  void PropagateTo(const ImuSample& sample);
+  /// Checks the solved window against the bounds; `previous` is the previous newest state before the solve.
+  Status CheckSolvedState(const FrameState& previous, const FrameState* previous_now);
+  EstimatorFrameOutput MakeOutput() const;
+
+  // --- estimator_problem.cc ---
+  /// Landmarks that enter the optimization, longest tracks first, at most max_landmarks.
+  std::vector<Landmark*> SelectLandmarks();
+  void AddStateBlocks(ceres::Problem* problem);
+  void AddPriors(ceres::Problem* problem) const;
+  /// IMU factor into state k (k >= 1).
+  void AddImuFactor(ceres::Problem* problem, size_t k) const;
+  /// One reprojection factor per non-host observation.
+  void AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark);
+  ceres::CostFunction* MakeReprojectionFactor(const estimator_internal::Observation& host,
+                                              const estimator_internal::Observation& target,
+                                              double sqrt_information) const;
+  struct SolveReport {
+    bool usable = false;
+    std::string message;
+    int iterations = 0;
+    double solve_ms = 0.0;
+    double solve_cpu_ms = 0.0;
+  };
+  SolveReport Solve(const std::vector<Landmark*>& selected);
+  void ReintegrateIfNeeded();
+  /// Removes observations above outlier_threshold_px and landmarks with implausible depth;
+  /// returns the number of observations removed.
+  int RemoveOutliers(const std::vector<Landmark*>& selected);
+  ceres::Problem::Options ProblemOptions() const;
+
+  // --- estimator_window.cc ---
+  /// Adds the frame's features to the landmarks (new ids start new landmarks hosted in `state`).
+  void AddObservations(const TrackedFrame& frame, FrameState* state);
+  void TriangulateNew();
+  /// Re-expresses a triangulated landmark in its second observation, then drops the first.
+  void Reanchor(Landmark* landmark);
+  /// Removes every observation in `frame`; landmarks it hosted move to their next observation.
+  void DropObservationsOf(const FrameState* frame);
+  bool SecondNewestIsKeyframe() const;
+  Status MarginalizeOldest();
+  Status MarginalizeSecondNewest();
+  /// Marginalizes `dropped` out of `problem` (which holds every prior): the priors touching them
+  /// are replaced by the result.
+  Status ReplacePriors(const ceres::Problem& problem, const std::vector<double*>& dropped);
+  /// Marginalizes `blocks` out of the priors that touch them (no other factor involved).
+  Status MarginalizeOutOfPriors(const std::vector<double*>& blocks);
+
+  BackendOptions options;
+  EstimatorSensors sensors;
+
+  EstimatorStatus status = EstimatorStatus::kNotStarted;
+  EstimatorFailure failure = EstimatorFailure::kNone;
+  std::string failure_message;
+
+  std::deque<ImuSample> imu;
+  std::deque<std::unique_ptr<FrameState>> frames;
+  estimator_internal::LandmarkMap landmarks;
+  PoseBlock extrinsic = ToPoseBlock(Pose());
+  double td = 0.0;
+  /// Independent priors (the calibration prior of Start() and what marginalization left); a
+  /// marginalization consumes exactly those that touch the dropped blocks.
+  std::vector<std::shared_ptr<const LinearPrior>> priors;
+  int weak_frames = 0;
+
+  std::optional<PropagatedState> propagated;
+  std::optional<ImuSample> propagated_last_sample;
+
+  PoseManifold pose_manifold;
+  std::unique_ptr<ceres::LossFunction> loss;
+};
+
+}  // namespace vio

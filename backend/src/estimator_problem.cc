@@ -1,0 +1,193 @@
+// The Ceres problem of one window: built afresh for every solve (the factors' constant rates and
+// information follow the current estimate), solved with landmarks eliminated first.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+
+#include <ceres/ordered_groups.h>
+#include <ceres/solver.h>
+
+#include "estimator_impl.h"
+#include "vio/backend/imu_factor.h"
+#include "vio/backend/marginalization_factor.h"
+#include "vio/backend/reprojection_factor_feature_velocity.h"
+#include "vio/backend/reprojection_factor_imu_interp.h"
+
+namespace vio {
+
+using estimator_internal::Landmark;
+using estimator_internal::Observation;
+
+ceres::Problem::Options SlidingWindowEstimator::Impl::ProblemOptions() const {
+  ceres::Problem::Options o;
+  // The manifold and the loss are members shared by every problem; factors are owned by the problem.
+  o.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  o.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  return o;
+}
+
+std::vector<Landmark*> SlidingWindowEstimator::Impl::SelectLandmarks() {
+  std::vector<Landmark*> selected;
+  for (auto& [id, landmark] : landmarks) {
+    if (landmark.triangulated && static_cast<int>(landmark.observations.size()) >= opts().min_observations) {
+      selected.push_back(&landmark);
+    }
+  }
+  const int cap = opts().max_landmarks;
+  if (cap > 0 && static_cast<int>(selected.size()) > cap) {
+    std::stable_sort(selected.begin(), selected.end(), [](const Landmark* a, const Landmark* b) {
+      return a->observations.size() > b->observations.size();
+    });
+    selected.resize(cap);
+  }
+  return selected;
+}
+
+void SlidingWindowEstimator::Impl::AddStateBlocks(ceres::Problem* problem) {
+  for (const auto& f : frames) {
+    problem->AddParameterBlock(f->pose.data(), kPoseBlockSize, &pose_manifold);
+    problem->AddParameterBlock(f->speed_bias.data(), kSpeedBiasBlockSize);
+  }
+  problem->AddParameterBlock(extrinsic.data(), kPoseBlockSize, &pose_manifold);
+  problem->AddParameterBlock(&td, 1);
+  if (!opts().estimate_extrinsic) problem->SetParameterBlockConstant(extrinsic.data());
+  if (!opts().estimate_td) problem->SetParameterBlockConstant(&td);
+}
+
+void SlidingWindowEstimator::Impl::AddPriors(ceres::Problem* problem) const {
+  for (const auto& prior : priors) {
+    auto* factor = new MarginalizationFactor(prior);
+    problem->AddResidualBlock(factor, nullptr, factor->ParameterBlocks());
+  }
+}
+
+void SlidingWindowEstimator::Impl::AddImuFactor(ceres::Problem* problem, size_t k) const {
+  FrameState& i = *frames[k - 1];
+  FrameState& j = *frames[k];
+  problem->AddResidualBlock(new ImuFactor(j.preintegration), nullptr, i.pose.data(), i.speed_bias.data(),
+                            j.pose.data(), j.speed_bias.data());
+}
+
+ceres::CostFunction* SlidingWindowEstimator::Impl::MakeReprojectionFactor(const Observation& host,
+                                                                          const Observation& target,
+                                                                          double sqrt_information) const {
+  if (opts().reprojection_model == ReprojectionModel::kFeatureVelocity) {
+    return new ReprojectionFactorFeatureVelocity(VelocityObservation{host.uv, host.velocity, host.frame->td_ref},
+                                                 VelocityObservation{target.uv, target.velocity, target.frame->td_ref},
+                                                 sqrt_information);
+  }
+  auto interpolated = [](const Observation& o) {
+    InterpolatedObservation io;
+    io.uv = o.uv;
+    io.angular_rate_b = o.frame->gyro - o.frame->bg();
+    io.velocity_b = o.frame->T_w_b().q().conjugate() * o.frame->v_w_b();
+    io.td_ref = o.frame->td_ref;
+    return io;
+  };
+  return new ReprojectionFactorImuInterp(interpolated(host), interpolated(target), sqrt_information);
+}
+
+void SlidingWindowEstimator::Impl::AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark) {
+  const double sqrt_information = sensors.focal_length_px / opts().pixel_sigma;
+  const Observation& host = landmark->observations.front();
+  for (size_t i = 1; i < landmark->observations.size(); ++i) {
+    const Observation& target = landmark->observations[i];
+    problem->AddResidualBlock(MakeReprojectionFactor(host, target, sqrt_information), loss.get(),
+                              host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(),
+                              &landmark->inverse_depth, &td);
+  }
+}
+
+void SlidingWindowEstimator::Impl::ReintegrateIfNeeded() {
+  for (size_t k = 1; k < frames.size(); ++k) {
+    const FrameState& i = *frames[k - 1];
+    frames[k]->preintegration->ReintegrateIfNeeded(i.bg(), i.ba(), opts().reintegrate_gyro_bias_change,
+                                                   opts().reintegrate_accel_bias_change);
+  }
+}
+
+SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(const std::vector<Landmark*>& selected) {
+  ceres::Problem problem(ProblemOptions());
+  AddStateBlocks(&problem);
+  AddPriors(&problem);
+  for (size_t k = 1; k < frames.size(); ++k) AddImuFactor(&problem, k);
+  for (Landmark* l : selected) AddLandmarkFactors(&problem, l);
+
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (Landmark* l : selected) ordering->AddElementToGroup(&l->inverse_depth, 0);
+  for (const auto& f : frames) {
+    ordering->AddElementToGroup(f->pose.data(), 1);
+    ordering->AddElementToGroup(f->speed_bias.data(), 1);
+  }
+  ordering->AddElementToGroup(extrinsic.data(), 1);
+  ordering->AddElementToGroup(&td, 1);
+
+  ceres::Solver::Options o;
+  o.linear_solver_type = selected.empty() ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
+  if (!selected.empty()) o.linear_solver_ordering = ordering;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.max_num_iterations = opts().max_num_iterations;
+  o.max_solver_time_in_seconds = opts().max_solver_time_s;
+  o.function_tolerance = opts().function_tolerance;
+  o.num_threads = opts().num_threads;
+  o.logging_type = ceres::SILENT;
+  o.minimizer_progress_to_stdout = false;
+
+  ceres::Solver::Summary summary;
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
+  ceres::Solve(o, &problem, &summary);
+  SolveReport report;
+  report.solve_cpu_ms = 1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  report.iterations = static_cast<int>(summary.iterations.size());
+  VLOG(2) << "estimator solve: " << summary.BriefReport() << ", " << summary.num_unsuccessful_steps
+          << " unsuccessful steps, linear solver " << summary.linear_solver_time_in_seconds * 1e3 << " ms, residuals "
+          << summary.residual_evaluation_time_in_seconds * 1e3 << " ms, jacobians "
+          << summary.jacobian_evaluation_time_in_seconds * 1e3 << " ms, preprocessor "
+          << summary.preprocessor_time_in_seconds * 1e3 << " ms";
+  report.usable = summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost);
+  if (!report.usable) report.message = "ceres: " + summary.message;
+  return report;
+}
+
+int SlidingWindowEstimator::Impl::RemoveOutliers(const std::vector<Landmark*>& selected) {
+  // Unit information: the residual reads in pixels.
+  const double sqrt_information = sensors.focal_length_px;
+  const double threshold = opts().outlier_threshold_px;
+  int removed = 0;
+  std::vector<const FrameState*> bad_frames;
+  for (Landmark* l : selected) {
+    const double depth = 1.0 / l->inverse_depth;
+    if (!(l->inverse_depth > 0.0) || depth < opts().min_depth_m || depth > opts().max_depth_m) {
+      removed += static_cast<int>(l->observations.size());
+      l->observations.clear();
+      continue;
+    }
+    bad_frames.clear();
+    const Observation& host = l->observations.front();
+    for (size_t i = 1; i < l->observations.size(); ++i) {
+      const Observation& target = l->observations[i];
+      std::unique_ptr<ceres::CostFunction> factor(MakeReprojectionFactor(host, target, sqrt_information));
+      const double* parameters[] = {host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(),
+                                    &l->inverse_depth, &td};
+      Eigen::Vector2d r;
+      if (!factor->Evaluate(parameters, r.data(), nullptr) || !(r.norm() <= threshold)) bad_frames.push_back(target.frame);
+    }
+    // A wrong host observation spoils most of the others: then the whole landmark goes.
+    if (2 * bad_frames.size() >= l->observations.size() - 1 && !bad_frames.empty()) {
+      removed += static_cast<int>(l->observations.size());
+      l->observations.clear();
+      continue;
+    }
+    for (const FrameState* f : bad_frames) removed += l->Erase(f) ? 1 : 0;
+  }
+  for (auto it = landmarks.begin(); it != landmarks.end();) {
+    it = it->second.observations.empty() ? landmarks.erase(it) : std::next(it);
+  }
+  return removed;
+}
+
+}  // namespace vio

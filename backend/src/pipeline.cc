@@ -1,0 +1,459 @@
+#include "vio/backend/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <utility>
+
+#include <glog/logging.h>
+
+#include "vio/core/so3.h"
+#include "vio/core/time.h"
+
+namespace vio {
+namespace {
+
+/// IMU kept before the oldest frame that may still need it, beyond the time-offset bounds (s):
+/// covers the integration step around the first sample.
+constexpr double kImuRetentionMargin = 0.1;
+/// Two stamps closer than this are the same frame (s); stamps come from integer nanoseconds.
+constexpr double kSameStampTolerance = 1e-6;
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+std::string SecondsText(double t) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.6f", t);
+  return buffer;
+}
+
+/// Rotation of the body at t1 in the body at t0 from the bias-corrected gyro (midpoint rule);
+/// unset unless `imu` covers [t0, t1].
+std::optional<Eigen::Quaterniond> IntegrateGyro(const std::deque<ImuSample>& imu, double t0, double t1,
+                                                const Eigen::Vector3d& bg) {
+  if (imu.size() < 2 || !(t1 > t0) || t0 < imu.front().t || t1 > imu.back().t) return std::nullopt;
+  auto it = std::upper_bound(imu.begin(), imu.end(), t0, [](double t, const ImuSample& s) { return t < s.t; });
+  ImuSample a = InterpolateImu(*std::prev(it), *it, t0);
+  Eigen::Quaterniond q_0_1 = Eigen::Quaterniond::Identity();
+  for (;; ++it) {
+    const ImuSample b = it->t >= t1 ? InterpolateImu(*std::prev(it), *it, t1) : *it;
+    const Eigen::Vector3d omega = 0.5 * (a.gyro + b.gyro) - bg;
+    q_0_1 = q_0_1 * so3::ExpQuaternion(omega * (b.t - a.t));
+    if (b.t >= t1) break;
+    a = b;
+  }
+  return q_0_1.normalized();
+}
+
+/// The initializer's state of its newest keyframe, in the estimator's output form.
+EstimatorFrameOutput FromInitEstimate(const InitEstimate& estimate) {
+  const KeyframeState& newest = estimate.keyframes.back();
+  EstimatorFrameOutput out;
+  out.t_cam = newest.t_cam;
+  out.t_imu = CameraToImuTime(newest.t_cam, estimate.td);
+  out.T_w_b = newest.T_w_b;
+  out.v_w_b = newest.v_w_b;
+  out.bg = estimate.bg;
+  out.ba = estimate.ba;
+  out.T_b_c = estimate.T_b_c;
+  out.td = estimate.td;
+  out.num_landmarks = static_cast<int>(estimate.points_w.size());
+  return out;
+}
+
+}  // namespace
+
+std::string ToString(PipelineStage stage) {
+  switch (stage) {
+    case PipelineStage::kInitializing: return "initializing";
+    case PipelineStage::kTracking: return "tracking";
+    case PipelineStage::kReset: return "reset";
+    case PipelineStage::kRejected: return "rejected";
+  }
+  return "unknown";
+}
+
+Status PipelineSensors::Validate() const {
+  if (StatusOr<std::unique_ptr<CameraModel>> model = camera.MakeModel(); !model.ok()) {
+    return Status::Error("sensors.camera: " + model.status().message());
+  }
+  if (!camera.T_b_c.p().allFinite() || !camera.T_b_c.q().coeffs().allFinite()) {
+    return Status::Error("sensors.camera.T_b_c is not finite");
+  }
+  if (!std::isfinite(camera.td)) return Status::Error("sensors.camera.td must be finite");
+  if (Status s = imu_noise.Validate(); !s.ok()) return Status::Error("sensors.imu_noise: " + s.message());
+  return Status::Ok();
+}
+
+struct VioPipeline::Impl {
+  /// A frame waiting for the IMU: an image to track or a frame already tracked.
+  struct Pending {
+    double t = 0.0;
+    cv::Mat image;
+    std::optional<TrackedFrame> tracked;
+  };
+
+  Impl(const PipelineOptions& options_in, const PipelineSensors& sensors_in, FeatureTracker tracker_in,
+       Initializer initializer_in, SlidingWindowEstimator estimator_in)
+      : options(options_in),
+        sensors(sensors_in),
+        tracker(std::move(tracker_in)),
+        initializer(std::move(initializer_in)),
+        estimator(std::move(estimator_in)) {}
+
+  Status Enqueue(Pending pending);
+  void ProcessReady(bool flush);
+  double RequiredImuTime(double t_cam) const;
+  void Process(Pending pending);
+  std::optional<Eigen::Quaterniond> PredictRotation(double t_cam) const;
+  void Initialize(const TrackedFrame& frame, PipelineFrameOutput* out);
+  void HandOver(PipelineFrameOutput* out);
+  void Track(const TrackedFrame& frame, PipelineFrameOutput* out);
+  void RecoverFromFailure(const TrackedFrame& frame, PipelineFrameOutput* out);
+  /// Starts the initializer over with `first_frame_t` as its first frame time.
+  void RestartInitializer(double first_frame_t);
+  void Reject(const std::string& message, PipelineFrameOutput* out);
+  void CopyInitState(PipelineFrameOutput* out) const;
+  void TrimImu();
+  void TrimRecentFrames();
+
+  PipelineOptions options;
+  PipelineSensors sensors;
+  FeatureTracker tracker;
+  Initializer initializer;
+  SlidingWindowEstimator estimator;
+
+  bool tracking = false;
+  std::deque<Pending> queue;
+  std::optional<double> last_enqueued_t;
+  /// Stamp of the last frame the tracker (or the caller) delivered tracked.
+  std::optional<double> last_tracked_t;
+  /// The pipeline's own copy of the recent IMU: frame release, gyro prediction, and replay into
+  /// the estimator at hand-over and into the initializer after a reset.
+  std::deque<ImuSample> imu;
+  /// Frames given to the initializer, as far back as its window may reach.
+  std::deque<TrackedFrame> recent_frames;
+  std::optional<EstimatorFrameOutput> last_estimate;
+  std::vector<PipelineFrameOutput> outputs;
+  PipelineStats stats;
+};
+
+StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const PipelineSensors& sensors) {
+  if (Status s = options.Validate(); !s.ok()) return Status::Error("pipeline options: " + s.message());
+  if (Status s = sensors.Validate(); !s.ok()) return s;
+  StatusOr<std::unique_ptr<CameraModel>> camera = sensors.camera.MakeModel();
+  if (!camera.ok()) return camera.status();
+  StatusOr<FeatureTracker> tracker = FeatureTracker::Create(options.frontend, **camera);
+  if (!tracker.ok()) return tracker.status();
+
+  InitializerSensors init_sensors;
+  init_sensors.focal_length_px = tracker->focal_length_px();
+  init_sensors.imu_noise = sensors.imu_noise;
+  init_sensors.T_b_c = sensors.camera.T_b_c;
+  init_sensors.td = sensors.camera.td;
+  StatusOr<Initializer> initializer = Initializer::Create(options.initializer, init_sensors);
+  if (!initializer.ok()) return initializer.status();
+
+  EstimatorSensors estimator_sensors;
+  estimator_sensors.focal_length_px = tracker->focal_length_px();
+  estimator_sensors.imu_noise = sensors.imu_noise;
+  StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options.backend, estimator_sensors);
+  if (!estimator.ok()) return estimator.status();
+
+  return VioPipeline(std::make_unique<Impl>(options, sensors, std::move(tracker).value(),
+                                            std::move(initializer).value(), std::move(estimator).value()));
+}
+
+VioPipeline::VioPipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+VioPipeline::VioPipeline(VioPipeline&&) noexcept = default;
+VioPipeline& VioPipeline::operator=(VioPipeline&&) noexcept = default;
+VioPipeline::~VioPipeline() = default;
+
+Status VioPipeline::AddImu(const ImuSample& sample) {
+  Impl& p = *impl_;
+  if (!std::isfinite(sample.t) || !sample.gyro.allFinite() || !sample.accel.allFinite()) {
+    ++p.stats.imu_rejected;
+    return Status::Error("IMU sample at t = " + SecondsText(sample.t) + " s: not finite");
+  }
+  if (!p.imu.empty() && !(sample.t > p.imu.back().t)) {
+    ++p.stats.imu_rejected;
+    return Status::Error("IMU sample at t = " + SecondsText(sample.t) + " s: not after the previous one (" +
+                         SecondsText(p.imu.back().t) + " s)");
+  }
+  p.imu.push_back(sample);
+  const Status forwarded = p.tracking ? p.estimator.AddImu(sample) : p.initializer.AddImu(sample);
+  if (!forwarded.ok()) LOG(WARNING) << (p.tracking ? "estimator: " : "initializer: ") << forwarded.message();
+  p.TrimImu();
+  p.ProcessReady(false);
+  return forwarded;
+}
+
+Status VioPipeline::AddImage(double t_cam, const cv::Mat& image) {
+  Impl::Pending pending;
+  pending.t = t_cam;
+  pending.image = image.clone();
+  return impl_->Enqueue(std::move(pending));
+}
+
+Status VioPipeline::AddTrackedFrame(const TrackedFrame& frame) {
+  Impl::Pending pending;
+  pending.t = frame.t;
+  pending.tracked = frame;
+  return impl_->Enqueue(std::move(pending));
+}
+
+void VioPipeline::Flush() { impl_->ProcessReady(true); }
+
+std::vector<PipelineFrameOutput> VioPipeline::TakeOutputs() {
+  std::vector<PipelineFrameOutput> out;
+  out.swap(impl_->outputs);
+  return out;
+}
+
+bool VioPipeline::tracking() const { return impl_->tracking; }
+const std::optional<PropagatedState>& VioPipeline::propagated() const { return impl_->estimator.propagated(); }
+const InitResult& VioPipeline::init_result() const { return impl_->initializer.result(); }
+const PipelineStats& VioPipeline::stats() const { return impl_->stats; }
+
+Status VioPipeline::Impl::Enqueue(Pending pending) {
+  if (!std::isfinite(pending.t)) return Status::Error("frame: time is not finite");
+  if (last_enqueued_t && !(pending.t > *last_enqueued_t)) {
+    return Status::Error("frame at t = " + SecondsText(pending.t) + " s: not after the previous frame (" +
+                         SecondsText(*last_enqueued_t) + " s)");
+  }
+  last_enqueued_t = pending.t;
+  ++stats.frames_received;
+  queue.push_back(std::move(pending));
+  if (static_cast<int>(queue.size()) > kMaxQueuedFrames) {
+    PipelineFrameOutput out;
+    out.t_cam = queue.front().t;
+    CopyInitState(&out);
+    Reject("frame waited for IMU beyond the queue bound (" + std::to_string(kMaxQueuedFrames) + " frames)", &out);
+    outputs.push_back(std::move(out));
+    queue.pop_front();
+  }
+  ProcessReady(false);
+  return Status::Ok();
+}
+
+double VioPipeline::Impl::RequiredImuTime(double t_cam) const {
+  if (tracking) return estimator.RequiredImuTime(t_cam);
+  const double td_bound = options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
+  return CameraToImuTime(t_cam, sensors.camera.td) + td_bound;
+}
+
+void VioPipeline::Impl::ProcessReady(bool flush) {
+  while (!queue.empty()) {
+    if (!flush && (imu.empty() || imu.back().t < RequiredImuTime(queue.front().t))) return;
+    Pending pending = std::move(queue.front());
+    queue.pop_front();
+    Process(std::move(pending));
+  }
+}
+
+void VioPipeline::Impl::Process(Pending pending) {
+  const Clock::time_point start = Clock::now();
+  PipelineFrameOutput out;
+  out.t_cam = pending.t;
+  TrackedFrame frame;
+  if (pending.tracked) {
+    frame = std::move(*pending.tracked);
+  } else {
+    const Clock::time_point frontend_start = Clock::now();
+    StatusOr<TrackedFrame> tracked = tracker.Process(pending.t, pending.image, PredictRotation(pending.t));
+    out.times.frontend_ms = MsSince(frontend_start);
+    if (!tracked.ok()) {
+      CopyInitState(&out);
+      Reject("frontend: " + tracked.status().message(), &out);
+      out.times.total_ms = MsSince(start);
+      outputs.push_back(std::move(out));
+      return;
+    }
+    frame = std::move(tracked).value();
+  }
+  last_tracked_t = frame.t;
+  out.num_features = static_cast<int>(frame.features.size());
+  if (tracking) {
+    Track(frame, &out);
+  } else {
+    Initialize(frame, &out);
+  }
+  out.times.total_ms = MsSince(start);
+  outputs.push_back(std::move(out));
+}
+
+std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(double t_cam) const {
+  if (!options.frontend.use_rotation_prediction || !last_tracked_t) return std::nullopt;
+  Pose T_b_c = sensors.camera.T_b_c;
+  double td = sensors.camera.td;
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+  if (last_estimate) {
+    T_b_c = last_estimate->T_b_c;
+    td = last_estimate->td;
+    bg = last_estimate->bg;
+  } else if (options.initializer.extrinsic_mode == ExtrinsicMode::kUnknown) {
+    return std::nullopt;  // No camera-IMU rotation to map the gyro into the camera yet.
+  } else if (initializer.result().static_prior) {
+    bg = initializer.result().static_prior->bg;
+  }
+  const std::optional<Eigen::Quaterniond> q_bprev_bcurr =
+      IntegrateGyro(imu, CameraToImuTime(*last_tracked_t, td), CameraToImuTime(t_cam, td), bg);
+  if (!q_bprev_bcurr) return std::nullopt;
+  return T_b_c.q().conjugate() * *q_bprev_bcurr * T_b_c.q();
+}
+
+void VioPipeline::Impl::Initialize(const TrackedFrame& frame, PipelineFrameOutput* out) {
+  const Clock::time_point start = Clock::now();
+  const Status added = initializer.AddFrame(frame);
+  out->times.initializer_ms = MsSince(start);
+  CopyInitState(out);
+  if (!added.ok()) {
+    Reject("initializer: " + added.message(), out);
+    return;
+  }
+  out->stage = PipelineStage::kInitializing;
+  out->message = initializer.result().message;
+  recent_frames.push_back(frame);
+  TrimRecentFrames();
+  const InitResult& result = initializer.result();
+  if (result.status == InitStatus::kSucceeded) {
+    HandOver(out);
+  } else if (result.status == InitStatus::kFailed) {
+    LOG(WARNING) << "initializer gave up at t_cam = " << SecondsText(frame.t) << " s (" << ToString(result.reason)
+                 << ": " << result.message << "); starting over";
+    ++stats.initializer_restarts;
+    RestartInitializer(frame.t);
+  }
+}
+
+void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
+  const InitEstimate& estimate = *initializer.result().estimate;
+  const Clock::time_point start = Clock::now();
+  const double newest_t = estimate.keyframes.back().t_cam;
+  std::vector<TrackedFrame> window;
+  std::vector<const TrackedFrame*> later;
+  for (const TrackedFrame& f : recent_frames) {
+    if (f.t <= newest_t + kSameStampTolerance) {
+      window.push_back(f);
+    } else {
+      later.push_back(&f);
+    }
+  }
+  estimator.Reset();
+  for (const ImuSample& s : imu) {
+    if (Status st = estimator.AddImu(s); !st.ok()) LOG(WARNING) << "hand-over: estimator: " << st.message();
+  }
+  const Status started = estimator.Start(estimate, window);
+  if (!started.ok()) {
+    out->times.estimator_ms = MsSince(start);
+    out->message = "hand-over failed: " + started.message();
+    LOG(WARNING) << out->message << "; starting the initializer over";
+    ++stats.initializer_restarts;
+    RestartInitializer(recent_frames.back().t);
+    return;
+  }
+  tracking = true;
+  ++stats.initializations;
+  // Frames the initializer saw after its newest keyframe continue the estimator's window.
+  for (const TrackedFrame* f : later) {
+    if (StatusOr<EstimatorFrameOutput> r = estimator.AddFrame(*f); !r.ok()) {
+      LOG(WARNING) << "hand-over: estimator rejected the frame at t_cam = " << SecondsText(f->t) << " s: "
+                   << r.status().message();
+    }
+  }
+  out->times.estimator_ms = MsSince(start);
+  out->estimate = FromInitEstimate(estimate);
+  last_estimate = out->estimate;
+  recent_frames.clear();
+  LOG(INFO) << "initialized at t_cam = " << SecondsText(newest_t) << " s after " << initializer.result().data_time_s
+            << " s of data: td = " << estimate.td * 1e3 << " ms, p_b_c = " << estimate.T_b_c.p().transpose();
+}
+
+void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* out) {
+  const Clock::time_point start = Clock::now();
+  StatusOr<EstimatorFrameOutput> result = estimator.AddFrame(frame);
+  out->times.estimator_ms = MsSince(start);
+  CopyInitState(out);
+  if (estimator.status() == EstimatorStatus::kFailed) {
+    RecoverFromFailure(frame, out);
+    return;
+  }
+  if (!result.ok()) {
+    Reject("estimator: " + result.status().message(), out);
+    return;
+  }
+  out->stage = PipelineStage::kTracking;
+  out->estimate = std::move(result).value();
+  last_estimate = out->estimate;
+}
+
+void VioPipeline::Impl::RecoverFromFailure(const TrackedFrame& frame, PipelineFrameOutput* out) {
+  out->stage = PipelineStage::kReset;
+  out->estimator_failure = estimator.failure();
+  out->message = estimator.failure_message().empty() ? ToString(estimator.failure()) : estimator.failure_message();
+  LOG(WARNING) << "estimator failed at t_cam = " << SecondsText(frame.t) << " s (" << out->message
+               << "); re-initializing";
+  ++stats.resets;
+  tracking = false;
+  last_estimate.reset();
+  estimator.Reset();
+  RestartInitializer(frame.t);
+  // The failed frame is the new initializer's first.
+  const Clock::time_point start = Clock::now();
+  if (initializer.AddFrame(frame).ok()) recent_frames.push_back(frame);
+  out->times.initializer_ms = MsSince(start);
+}
+
+void VioPipeline::Impl::RestartInitializer(double first_frame_t) {
+  initializer.Reset();
+  recent_frames.clear();
+  // The initializer needs the IMU from the first frame's exposure on, wherever td may put it.
+  const double from = CameraToImuTime(first_frame_t, sensors.camera.td) - options.initializer.gyro.max_abs_td_s -
+                      kImuRetentionMargin;
+  for (const ImuSample& s : imu) {
+    if (s.t < from) continue;
+    if (Status st = initializer.AddImu(s); !st.ok()) LOG(WARNING) << "initializer: " << st.message();
+  }
+}
+
+void VioPipeline::Impl::Reject(const std::string& message, PipelineFrameOutput* out) {
+  out->stage = PipelineStage::kRejected;
+  out->message = message;
+  ++stats.frames_rejected;
+  LOG(WARNING) << "frame at t_cam = " << SecondsText(out->t_cam) << " s dropped: " << message;
+}
+
+void VioPipeline::Impl::CopyInitState(PipelineFrameOutput* out) const {
+  const InitResult& result = initializer.result();
+  out->init_status = result.status;
+  out->init_reason = result.reason;
+}
+
+void VioPipeline::Impl::TrimImu() {
+  // The oldest camera time the buffer may still serve: a frame kept for the hand-over, a queued
+  // frame, the last tracked frame (gyro prediction), or what the newest sample could release.
+  double oldest_t_cam = imu.back().t - sensors.camera.td;
+  if (last_tracked_t) oldest_t_cam = std::min(oldest_t_cam, *last_tracked_t);
+  if (!queue.empty()) oldest_t_cam = std::min(oldest_t_cam, queue.front().t);
+  if (!recent_frames.empty()) oldest_t_cam = std::min(oldest_t_cam, recent_frames.front().t);
+  // While tracking, td is the estimator's, within the initializer's bound of the guess.
+  const double keep_from = oldest_t_cam - std::abs(sensors.camera.td) - options.initializer.gyro.max_abs_td_s -
+                           kImuRetentionMargin;
+  while (imu.size() > 2 && imu[1].t < keep_from) imu.pop_front();
+}
+
+void VioPipeline::Impl::TrimRecentFrames() {
+  // The initializer's window spans at most max_keyframes keyframes, consecutive ones at most
+  // max_interval_s apart (one more interval for the frame that closes the last one).
+  const KeyframeOptions& k = options.initializer.keyframes;
+  const double span = (k.max_keyframes + 1) * k.max_interval_s;
+  while (!recent_frames.empty() && recent_frames.front().t < recent_frames.back().t - span) recent_frames.pop_front();
+}
+
+}  // namespace vio

@@ -1,0 +1,327 @@
+// VioPipeline on feature-level simulated data (Huang et al.'s circle): frame release against the
+// IMU, hand-over from the initializer to the estimator, accuracy while tracking, and bad input.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "vio/backend/pipeline.h"
+#include "vio/core/so3.h"
+#include "vio/eval/evaluate.h"
+#include "vio/sim/simulator.h"
+#include "vio/sim/tracked_frames.h"
+
+namespace vio {
+namespace {
+
+constexpr double kTrueTd = 0.03;  // s: images exposed 30 ms after their stamps
+
+sim::SimulatedSequence MakeSequence() {
+  sim::Scenario scenario = sim::HuangCircleScenario(kTrueTd, /*seed=*/7);
+  // What the KLT frontend delivers on rendered images (FrontendOptions::max_features, ~0.3 px
+  // error), not the paper's 500 features with 1 px.
+  scenario.features.max_per_frame = 150;
+  scenario.features.pixel_noise_sigma = 0.3;
+  StatusOr<sim::SimulatedSequence> sequence = sim::SimulateFeatures(scenario);
+  CHECK(sequence.ok()) << sequence.status().message();
+  return std::move(sequence).value();
+}
+
+PipelineSensors TrueSensors(const sim::SimulatedSequence& seq) {
+  PipelineSensors sensors;
+  sensors.camera = seq.truth.cameras[0];
+  // No prior: the initializer's default modes ignore the extrinsic guess; td starts at 0.
+  sensors.camera.T_b_c = Pose();
+  sensors.camera.td = 0.0;
+  sensors.imu_noise = seq.truth.imu.noise;
+  return sensors;
+}
+
+PipelineOptions TestOptions() {
+  PipelineOptions options;
+  options.initializer.convergence.max_data_time_s = 12.0;
+  // Bounded by iterations only, so that a loaded machine gives the same result.
+  options.backend.estimator.max_solver_time_s = 1e3;
+  return options;
+}
+
+/// What a run produced.
+struct RunResult {
+  std::vector<PipelineFrameOutput> outputs;
+  PipelineStats stats;
+  std::vector<Status> imu_status;
+};
+
+/// Edits of the input stream for the bad-input cases.
+struct Faults {
+  std::function<bool(const ImuSample&)> drop_imu = [](const ImuSample&) { return false; };
+  std::function<bool(const ImuSample&)> nan_imu = [](const ImuSample&) { return false; };
+  std::function<bool(const TrackedFrame&)> strip_features = [](const TrackedFrame&) { return false; };
+};
+
+/// Feeds camera 0 and the IMU in stamp order (as a driver delivers them) up to `end_s`.
+RunResult RunPipeline(const sim::SimulatedSequence& seq, const std::vector<TrackedFrame>& frames, double end_s,
+                const Faults& faults = Faults()) {
+  StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(seq));
+  CHECK(pipeline.ok()) << pipeline.status().message();
+  const std::vector<ImuSample> imu = seq.ImuSamples();
+  RunResult run;
+  size_t next_imu = 0;
+  const auto feed_imu_until = [&](double t) {
+    for (; next_imu < imu.size() && imu[next_imu].t <= t; ++next_imu) {
+      ImuSample sample = imu[next_imu];
+      if (faults.drop_imu(sample)) continue;
+      if (faults.nan_imu(sample)) sample.gyro.x() = std::numeric_limits<double>::quiet_NaN();
+      run.imu_status.push_back(pipeline->AddImu(sample));
+    }
+  };
+  for (const TrackedFrame& original : frames) {
+    if (original.t > end_s) break;
+    feed_imu_until(original.t);
+    TrackedFrame frame = original;
+    if (faults.strip_features(frame)) frame.features.clear();
+    EXPECT_TRUE(pipeline->AddTrackedFrame(frame).ok());
+    for (PipelineFrameOutput& o : pipeline->TakeOutputs()) run.outputs.push_back(std::move(o));
+  }
+  // The IMU that covers the last frames, wherever td and the initializer's bound put them.
+  feed_imu_until(end_s + TestOptions().initializer.gyro.max_abs_td_s + 0.1);
+  pipeline->Flush();
+  for (PipelineFrameOutput& o : pipeline->TakeOutputs()) run.outputs.push_back(std::move(o));
+  run.stats = pipeline->stats();
+  return run;
+}
+
+/// SE(3)-aligned ATE of the tracked states (those with an estimate) after the last hand-over.
+double AteRmse(const sim::SimulatedSequence& seq, const RunResult& run) {
+  io::Trajectory groundtruth;
+  for (const io::GroundTruthRecord& g : seq.groundtruth) groundtruth.push_back({g.t_ns, Pose(g.q_w_b, g.p_w_b)});
+  io::Trajectory estimate;
+  for (const PipelineFrameOutput& o : run.outputs) {
+    if (o.stage == PipelineStage::kReset) estimate.clear();
+    if (o.estimate) estimate.push_back({seq.ToNs(o.estimate->t_imu), o.estimate->T_w_b});
+  }
+  StatusOr<eval::EvaluationResult> result = eval::EvaluateTrajectory(groundtruth, estimate, eval::EvaluationOptions());
+  if (!result.ok()) {
+    ADD_FAILURE() << result.status().message();
+    return std::numeric_limits<double>::infinity();
+  }
+  return result->ate.translation_m.rmse;
+}
+
+const PipelineFrameOutput* LastTracked(const RunResult& run) {
+  for (auto it = run.outputs.rbegin(); it != run.outputs.rend(); ++it) {
+    if (it->stage == PipelineStage::kTracking) return &*it;
+  }
+  return nullptr;
+}
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sequence_ = new sim::SimulatedSequence(MakeSequence());
+    frames_ = new std::vector<TrackedFrame>(sim::ToTrackedFrames(*sequence_, 0, sim::PixelSource::kNoisy));
+  }
+  static void TearDownTestSuite() {
+    delete clean_run_;
+    delete frames_;
+    delete sequence_;
+  }
+  /// The whole sequence without faults, run once for the tests that need it.
+  static const RunResult& CleanRun() {
+    if (clean_run_ == nullptr) clean_run_ = new RunResult(RunPipeline(*sequence_, *frames_, kEndS));
+    return *clean_run_;
+  }
+  static constexpr double kEndS = 18.0;
+  static sim::SimulatedSequence* sequence_;
+  static std::vector<TrackedFrame>* frames_;
+  static RunResult* clean_run_;
+};
+
+sim::SimulatedSequence* PipelineTest::sequence_ = nullptr;
+std::vector<TrackedFrame>* PipelineTest::frames_ = nullptr;
+RunResult* PipelineTest::clean_run_ = nullptr;
+
+TEST_F(PipelineTest, RejectsBadSensorsAndOptions) {
+  PipelineSensors sensors = TrueSensors(*sequence_);
+  sensors.camera.td = std::numeric_limits<double>::quiet_NaN();
+  StatusOr<VioPipeline> bad_td = VioPipeline::Create(TestOptions(), sensors);
+  ASSERT_FALSE(bad_td.ok());
+  EXPECT_NE(bad_td.status().message().find("td"), std::string::npos) << bad_td.status().message();
+  PipelineOptions options = TestOptions();
+  options.frontend.max_features = -1;
+  StatusOr<VioPipeline> bad_options = VioPipeline::Create(options, TrueSensors(*sequence_));
+  ASSERT_FALSE(bad_options.ok());
+  EXPECT_NE(bad_options.status().message().find("frontend"), std::string::npos) << bad_options.status().message();
+}
+
+TEST_F(PipelineTest, FramesWaitForTheImuAndOverflowIsReported) {
+  StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(*sequence_));
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().message();
+  const int extra = 5;
+  for (int i = 0; i < VioPipeline::kMaxQueuedFrames + extra; ++i) {
+    ASSERT_TRUE(pipeline->AddTrackedFrame((*frames_)[i]).ok());
+  }
+  // No IMU yet: only the frames beyond the bound come out, rejected, oldest first.
+  std::vector<PipelineFrameOutput> outputs = pipeline->TakeOutputs();
+  ASSERT_EQ(outputs.size(), static_cast<size_t>(extra));
+  for (int i = 0; i < extra; ++i) {
+    EXPECT_EQ(outputs[i].stage, PipelineStage::kRejected);
+    EXPECT_DOUBLE_EQ(outputs[i].t_cam, (*frames_)[i].t);
+  }
+  EXPECT_EQ(pipeline->stats().frames_rejected, extra);
+  // A frame not after the previous one is refused and changes nothing.
+  EXPECT_FALSE(pipeline->AddTrackedFrame((*frames_)[0]).ok());
+  EXPECT_EQ(pipeline->stats().frames_received, VioPipeline::kMaxQueuedFrames + extra);
+
+  // IMU up to the first queued frame's stamp plus the initializer's |td| bound releases it.
+  const double bound = TestOptions().initializer.gyro.max_abs_td_s;
+  const double first_t = (*frames_)[extra].t;
+  for (const ImuSample& s : sequence_->ImuSamples()) {
+    ASSERT_TRUE(pipeline->AddImu(s).ok());
+    if (s.t >= first_t + bound) break;
+  }
+  outputs = pipeline->TakeOutputs();
+  ASSERT_FALSE(outputs.empty());
+  EXPECT_DOUBLE_EQ(outputs.front().t_cam, first_t);
+  EXPECT_EQ(outputs.front().stage, PipelineStage::kInitializing);
+  EXPECT_EQ(outputs.size(), 1u) << "frames released before the IMU covers them";
+}
+
+TEST_F(PipelineTest, BadImageIsRejectedByTheFrontendAndReported) {
+  StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(*sequence_));
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().message();
+  const CameraCalibration& camera = sequence_->truth.cameras[0];
+  ASSERT_TRUE(pipeline->AddImage(0.3, cv::Mat()).ok());  // empty
+  ASSERT_TRUE(pipeline->AddImage(0.35, cv::Mat(camera.height / 2, camera.width, CV_8UC1, cv::Scalar(128))).ok());
+  ASSERT_TRUE(pipeline->AddImage(0.4, cv::Mat(camera.height, camera.width, CV_8UC1, cv::Scalar(128))).ok());
+  EXPECT_FALSE(pipeline->AddImage(std::numeric_limits<double>::quiet_NaN(), cv::Mat()).ok());
+  for (const ImuSample& s : sequence_->ImuSamples()) {
+    ASSERT_TRUE(pipeline->AddImu(s).ok());
+    if (s.t > 1.0) break;
+  }
+  const std::vector<PipelineFrameOutput> outputs = pipeline->TakeOutputs();
+  ASSERT_EQ(outputs.size(), 3u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(outputs[i].stage, PipelineStage::kRejected);
+    EXPECT_NE(outputs[i].message.find("frontend"), std::string::npos) << outputs[i].message;
+  }
+  // A blank but valid image is tracked (no corners) and goes to the initializer.
+  EXPECT_EQ(outputs[2].stage, PipelineStage::kInitializing) << outputs[2].message;
+  EXPECT_EQ(outputs[2].num_features, 0);
+  EXPECT_EQ(pipeline->stats().frames_rejected, 2);
+}
+
+TEST_F(PipelineTest, InitializesAndTracksWithBoundedErrors) {
+  const RunResult& run = CleanRun();
+  ASSERT_GE(run.stats.initializations, 1) << "last initializer message: "
+                                          << (run.outputs.empty() ? "" : run.outputs.back().message);
+  EXPECT_EQ(run.stats.resets, 0);
+  const PipelineFrameOutput* last = LastTracked(run);
+  ASSERT_NE(last, nullptr);
+  const CameraCalibration& truth = sequence_->truth.cameras[0];
+  const double ate = AteRmse(*sequence_, run);
+  const double td_err_ms = std::abs(last->estimate->td - truth.td) * 1e3;
+  const double rot_err_deg = so3::AngularDistance(last->estimate->T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
+  const double trans_err_m = (last->estimate->T_b_c.p() - truth.T_b_c.p()).norm();
+  int tracked = 0;
+  double handover_t = 0.0, initializer_ms = 0.0, estimator_ms = 0.0;
+  for (const PipelineFrameOutput& o : run.outputs) {
+    tracked += o.stage == PipelineStage::kTracking ? 1 : 0;
+    if (o.estimate && handover_t == 0.0) handover_t = o.t_cam;
+    initializer_ms += o.times.initializer_ms;
+    estimator_ms += o.times.estimator_ms;
+  }
+  std::printf("pipeline: hand-over at %.2f s, %d frames tracked, ATE %.4f m, td err %.3f ms, R_b_c err %.3f deg, "
+              "p_b_c err %.4f m; initializer %.0f ms, estimator %.0f ms in all\n",
+              handover_t, tracked, ate, td_err_ms, rot_err_deg, trans_err_m, initializer_ms, estimator_ms);
+  EXPECT_GT(tracked, 150);
+  EXPECT_LT(ate, 0.03);
+  EXPECT_LT(td_err_ms, 1.0);
+  EXPECT_LT(rot_err_deg, 0.3);
+  EXPECT_LT(trans_err_m, 0.02);
+  // Outputs come in frame order, one per frame.
+  for (size_t i = 1; i < run.outputs.size(); ++i) EXPECT_LT(run.outputs[i - 1].t_cam, run.outputs[i].t_cam);
+}
+
+double HandoverTime(const RunResult& run) {
+  for (const PipelineFrameOutput& o : run.outputs) {
+    if (o.estimate) return o.t_cam;
+  }
+  return -1.0;
+}
+
+/// Checks the NaN samples were refused with a message and counted.
+void ExpectNanImuRefused(const RunResult& run) {
+  int refused = 0;
+  for (const Status& s : run.imu_status) {
+    if (s.ok()) continue;
+    ++refused;
+    EXPECT_NE(s.message().find("not finite"), std::string::npos) << s.message();
+  }
+  EXPECT_GT(refused, 0);
+  EXPECT_EQ(run.stats.imu_rejected, refused);
+}
+
+std::vector<const PipelineFrameOutput*> FramesWithoutFeatures(const RunResult& run) {
+  std::vector<const PipelineFrameOutput*> empty;
+  for (const PipelineFrameOutput& o : run.outputs) {
+    if (o.num_features == 0) empty.push_back(&o);
+  }
+  return empty;
+}
+
+Faults EmptyFrameAndNanImu(double empty_t, double nan_t) {
+  Faults faults;
+  faults.strip_features = [empty_t](const TrackedFrame& f) { return std::abs(f.t - empty_t) < 1e-3; };
+  faults.nan_imu = [nan_t](const ImuSample& s) { return std::abs(s.t - nan_t) < 0.012; };
+  return faults;
+}
+
+TEST_F(PipelineTest, BadInputWhileInitializingIsReported) {
+  const RunResult run = RunPipeline(*sequence_, *frames_, 3.0, EmptyFrameAndNanImu(1.0, 1.5));
+  EXPECT_EQ(run.outputs.size(), static_cast<size_t>(run.stats.frames_received));
+  ExpectNanImuRefused(run);
+  const std::vector<const PipelineFrameOutput*> empty = FramesWithoutFeatures(run);
+  ASSERT_EQ(empty.size(), 1u);
+  EXPECT_EQ(empty[0]->stage, PipelineStage::kInitializing) << empty[0]->message;
+  EXPECT_EQ(run.stats.frames_rejected, 0);
+}
+
+// A frame without features, NaN samples, then an IMU gap longer than a frame period.
+TEST_F(PipelineTest, BadInputWhileTrackingIsReportedAndRecoveredFrom) {
+  const double handover_t = HandoverTime(CleanRun());
+  ASSERT_GT(handover_t, 0.0) << "the clean run never initialized";
+  const double gap_begin = handover_t + 2.0, gap_end = gap_begin + 0.5;
+  Faults faults = EmptyFrameAndNanImu(handover_t + 1.0, handover_t + 1.5);
+  faults.drop_imu = [&](const ImuSample& s) { return s.t > gap_begin && s.t < gap_end; };
+  const RunResult run = RunPipeline(*sequence_, *frames_, gap_end + 1.0, faults);
+  ASSERT_NEAR(HandoverTime(run), handover_t, 1e-9) << "faults before the hand-over changed it";
+
+  EXPECT_EQ(run.outputs.size(), static_cast<size_t>(run.stats.frames_received));
+  ExpectNanImuRefused(run);
+  // The estimator takes the frame without features (it counts as a weak frame).
+  const std::vector<const PipelineFrameOutput*> empty = FramesWithoutFeatures(run);
+  ASSERT_EQ(empty.size(), 1u);
+  EXPECT_EQ(empty[0]->stage, PipelineStage::kTracking) << empty[0]->message;
+  // The gap: a reset naming it, then initialization again.
+  const auto reset = std::find_if(run.outputs.begin(), run.outputs.end(),
+                                  [](const PipelineFrameOutput& o) { return o.stage == PipelineStage::kReset; });
+  ASSERT_NE(reset, run.outputs.end()) << "the IMU gap went unnoticed";
+  EXPECT_EQ(reset->estimator_failure, EstimatorFailure::kImuGap) << reset->message;
+  EXPECT_GE(reset->t_cam, gap_begin);
+  EXPECT_LE(reset->t_cam, gap_end + 0.1);
+  EXPECT_EQ(run.stats.resets, 1);
+  for (auto it = std::next(reset); it != run.outputs.end(); ++it) {
+    EXPECT_EQ(it->stage, PipelineStage::kInitializing) << it->t_cam << " s: " << it->message;
+  }
+}
+
+}  // namespace
+}  // namespace vio

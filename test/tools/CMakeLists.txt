@@ -1,0 +1,8 @@
+# End to end: vio_sim renders a short sequence, vio_run runs the whole pipeline on it, and the
+# script checks the output files and the accuracy in summary.json.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME vio_run_end_to_end
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vio_run_end_to_end_test.sh $<TARGET_FILE:vio_sim_cli> $<TARGET_FILE:vio_run>
+          ${PROJECT_SOURCE_DIR}/configs/sim/huang_circle.yaml ${PROJECT_SOURCE_DIR}/configs/euroc_mono.yaml
+          ${Python3_EXECUTABLE})
+set_tests_properties(vio_run_end_to_end PROPERTIES TIMEOUT 300)

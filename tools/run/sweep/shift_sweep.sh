@@ -1,0 +1,150 @@
+#!/usr/bin/env bash
+# Time-shift sweep of the whole pipeline (vio_run) on rendered sequences driven by EuRoC
+# groundtruth trajectories, with time-offset estimation on and off.
+#
+#   tools/run/sweep/shift_sweep.sh [BUILD_DIR] [OUT_DIR]
+#
+# For every trajectory in SEQUENCES ("name:start_s", seconds skipped after the groundtruth's first
+# pose to leave out a static start), renders it with configs/sim/euroc_room.yaml (true td = 0; to
+# the end of the groundtruth, or DURATION_S seconds when > 0; kept when already rendered). Then runs
+# vio_run on it for every camera-stamp shift in SHIFTS_MS, once with CONFIG and once with a derived
+# config (written into OUT_DIR) in which the time offset is not estimated: the initializer's
+# td_mode is fixed and the estimator's estimate_td is false, so td stays at its initial value 0
+# and a shifted run keeps a wrong td. At most JOBS vio_run run at once. Collects every run's
+# summary.json into OUT_DIR/sweep.csv and prints a markdown table plus ATE(+-100 ms) / ATE(0).
+#
+# MH_01_easy's groundtruth starts with hand-held shaking (0-19 s), then rests until ~43 s where the
+# flight begins; the default starts it there. V1_01_easy rests for its first ~4.5 s.
+#
+# Environment (defaults in brackets): SEQUENCES [V1_01_easy:4 MH_01_easy:43], DURATION_S [0 = whole
+# sequence], SHIFTS_MS [0 50 -50 100 -100], MODES [estimate fixed], JOBS [2],
+# CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary.json exists].
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+build=${1:-build}
+out=${2:-out/sweep}
+sequences=${SEQUENCES:-V1_01_easy:4 MH_01_easy:43}
+duration=${DURATION_S:-0}
+shifts=${SHIFTS_MS:-0 50 -50 100 -100}
+modes=${MODES:-estimate fixed}
+jobs=${JOBS:-2}
+config=${CONFIG:-configs/euroc_mono.yaml}
+keep_runs=${KEEP_RUNS:-0}
+groundtruth=../shared/data/euroc_groundtruth
+
+mkdir -p "$out/sequences" "$out/runs"
+
+# Derived config with the time offset held at its initial value (0, as in sensor.yaml).
+fixed_config="$out/config_td_fixed.yaml"
+sed -e 's/^\(  td_mode: *\)estimate\b/\1fixed/' -e 's/^\(    estimate_td: *\)true\b/\1false/' "$config" > "$fixed_config"
+if ! grep -q '^  td_mode: *fixed' "$fixed_config" || ! grep -q '^    estimate_td: *false' "$fixed_config"; then
+  echo "cannot derive the fixed-td config from $config (keys initializer.td_mode / backend.estimator.estimate_td)" >&2
+  exit 1
+fi
+
+# Renders one sequence unless already there; a lock lets parallel runs of it wait for one render.
+render() {
+  local name=$1 start=$2 root="$out/sequences/$1"
+  (
+    flock 9
+    if [[ ! -f "$root/mav0/truth.yaml" ]]; then
+      echo "rendering $name (from $start s, duration $duration s; 0 = to the end) into $root" >&2
+      rm -rf "$root.partial"
+      "$build/tools/sim/vio_sim" --scenario configs/sim/euroc_room.yaml --trajectory "$groundtruth/$name.txt" \
+        --start_s "$start" --duration_s "$duration" --td_ms 0 --out "$root.partial" > "$out/render_$name.log" 2>&1 ||
+        { echo "render of $name failed, see $out/render_$name.log" >&2; exit 1; }
+      mv "$root.partial" "$root"
+    fi
+  ) 9> "$out/sequences/$name.lock"
+}
+
+# One vio_run: sequence entry, shift (ms), td mode (estimate | fixed).
+run_one() {
+  local entry=$1 shift_ms=$2 mode=$3
+  local name=${entry%%:*} start=${entry#*:}
+  local dir="$out/runs/${name}_${mode}_${shift_ms}" cfg=$config
+  [[ $mode == fixed ]] && cfg=$fixed_config
+  if [[ $keep_runs == 1 && -f "$dir/summary.json" ]]; then return 0; fi
+  render "$name" "$start" || return 1
+  rm -rf "$dir" && mkdir -p "$dir"
+  echo "$(date -u +%H:%M:%S) start $name shift $shift_ms ms td $mode" >&2
+  if "$build/tools/run/vio_run" --dataset "$out/sequences/$name" --out "$dir" --config "$cfg" \
+      --time_shift_ms "$shift_ms" > "$dir/stdout.log" 2> "$dir/vio_run.log"; then
+    echo "$(date -u +%H:%M:%S) done  $name shift $shift_ms ms td $mode" >&2
+  else
+    echo "$(date -u +%H:%M:%S) FAILED $name shift $shift_ms ms td $mode (exit $?), see $dir/vio_run.log" >&2
+  fi
+}
+export -f render run_one
+export out build duration config fixed_config keep_runs groundtruth
+
+# Job list: sequence-major so the first sequence finishes first.
+for entry in $sequences; do
+  for mode in $modes; do
+    for s in $shifts; do echo "$entry $s $mode"; done
+  done
+done | xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _ || echo "some jobs failed (see above); table of what exists:" >&2
+
+python3 - "$out" "$sequences" "$shifts" "$modes" <<'EOF'
+import csv, json, os, sys
+out, sequences, shifts, modes = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4].split()
+def get(d, *keys):
+    for k in keys:
+        if not isinstance(d, dict) or d.get(k) is None:
+            return None
+        d = d[k]
+    return d
+columns = ["sequence", "shift_ms", "td_mode", "initialized", "init_data_s", "resets", "segments",
+           "ate_rmse_m", "td_err_ms", "td_within_1ms_after_init_s", "rot_err_deg", "trans_err_cm",
+           "x_real_time", "status"]
+rows = []
+for entry in sequences:
+    name = entry.split(":")[0]
+    for mode in modes:
+        for s in shifts:
+            path = os.path.join(out, "runs", f"{name}_{mode}_{s}", "summary.json")
+            row = dict.fromkeys(columns)
+            row.update(sequence=name, shift_ms=float(s), td_mode=mode)
+            if not os.path.exists(path):
+                row["status"] = "no summary.json"
+                rows.append(row)
+                continue
+            j = json.load(open(path))
+            trans = get(j, "calibration_error", "translation_m")
+            row.update(initialized=get(j, "init", "initialized"), init_data_s=get(j, "init", "data_time_s"),
+                       resets=j.get("resets"), segments=j.get("segments"),
+                       ate_rmse_m=get(j, "evaluation", "ate_rmse_m"),
+                       td_err_ms=get(j, "calibration_error", "td_ms"),
+                       td_within_1ms_after_init_s=get(j, "calibration_error", "td_within_1ms_after_s"),
+                       rot_err_deg=get(j, "calibration_error", "rotation_deg"),
+                       trans_err_cm=None if trans is None else 100.0 * trans,
+                       x_real_time=get(j, "speed", "x_real_time"),
+                       status=get(j, "evaluation", "error") or "ok")
+            rows.append(row)
+with open(os.path.join(out, "sweep.csv"), "w", newline="") as f:
+    w = csv.DictWriter(f, fieldnames=columns)
+    w.writeheader()
+    w.writerows(rows)
+def fmt(v, f="{:.3f}"):
+    if v is None:
+        return "-"
+    return ("yes" if v else "no") if isinstance(v, bool) else f.format(v)
+print("| sequence | shift ms | td | init | init s | resets | ATE m | td err ms | td<1ms after init s | rot deg | trans cm | x RT | status |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print("| {} | {:+.0f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
+        r["sequence"], r["shift_ms"], r["td_mode"], fmt(r["initialized"]), fmt(r["init_data_s"], "{:.1f}"),
+        fmt(r["resets"], "{}"), fmt(r["ate_rmse_m"], "{:.4f}"), fmt(r["td_err_ms"], "{:.2f}"),
+        fmt(r["td_within_1ms_after_init_s"], "{:.1f}"), fmt(r["rot_err_deg"], "{:.3f}"),
+        fmt(r["trans_err_cm"], "{:.2f}"), fmt(r["x_real_time"], "{:.2f}"), r["status"]))
+print()
+print("| sequence | td | ATE(0) m | ATE(+100)/ATE(0) | ATE(-100)/ATE(0) |")
+print("|---|---|---|---|---|")
+for entry in sequences:
+    name = entry.split(":")[0]
+    for mode in modes:
+        ate = {r["shift_ms"]: r["ate_rmse_m"] for r in rows if r["sequence"] == name and r["td_mode"] == mode}
+        base = ate.get(0.0)
+        ratio = lambda s: "-" if base is None or ate.get(s) is None else "{:.3f}".format(ate[s] / base)
+        print("| {} | {} | {} | {} | {} |".format(name, mode, fmt(base, "{:.4f}"), ratio(100.0), ratio(-100.0)))
+EOF
