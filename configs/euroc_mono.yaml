@@ -137,7 +137,8 @@ backend:
     outlier_threshold_px: 3.0        # observations above this after a solve are removed
     # --- Solver (bounded: per frame) ---
     max_num_iterations: 8
-    max_solver_time_s: 0.04          # wall-clock cap per solve (s)
+    max_solver_time_s: 0.1           # wall-clock safety cap per solve (s); iterations bound a normal solve,
+                                     # and a cap that binds makes results depend on machine load
     function_tolerance: 0.001        # stop when an iteration lowers the cost by less than this fraction
     num_threads: 1
     reintegrate_gyro_bias_change: 0.01   # rad/s: re-integrate preintegrations beyond this bias change

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <string>
 #include <variant>
@@ -149,8 +150,13 @@ class RunRecorder {
     if (!first_t_) first_t_ = o.t_cam;
     last_t_ = o.t_cam;
     if (o.stage == vio::PipelineStage::kInitializing && o.init_status != vio::InitStatus::kSucceeded) {
-      last_init_reason_ = vio::ToString(o.init_reason);
-      last_init_message_ = o.message;
+      // A sequence that ends at rest would otherwise hide why the moving part did not initialize.
+      const bool still = o.init_status == vio::InitStatus::kStaticWaitingForMotion;
+      if (!still || last_init_message_.empty()) {
+        last_init_reason_ = vio::ToString(o.init_reason);
+        last_init_message_ = o.message;
+      }
+      ++init_reason_frames_[still ? "static_waiting_for_motion" : vio::ToString(o.init_reason)];
     }
     if (o.estimate) AddEstimate(o);
     if (o.stage == vio::PipelineStage::kReset) in_segment_ = false;
@@ -166,6 +172,8 @@ class RunRecorder {
   std::optional<double> init_wall_s() const { return init_wall_s_; }
   const std::string& last_init_reason() const { return last_init_reason_; }
   const std::string& last_init_message() const { return last_init_message_; }
+  /// Frames spent initializing, by the initializer's reason after each ("none": no attempt failed).
+  const std::map<std::string, int>& init_reason_frames() const { return init_reason_frames_; }
 
  private:
   void AddEstimate(const vio::PipelineFrameOutput& o) {
@@ -223,6 +231,7 @@ class RunRecorder {
   std::optional<double> init_wall_s_;
   std::string last_init_reason_ = "none";
   std::string last_init_message_;
+  std::map<std::string, int> init_reason_frames_;
   double next_progress_t_ = -1e300;
   int frames_since_progress_ = 0;
   double last_progress_wall_ = 0.0;
@@ -412,6 +421,9 @@ Status Run() {
         .Set("wall_time_s", OptionalNumber(recorder.init_wall_s()));
   } else {
     init.Set("last_reason", recorder.last_init_reason()).Set("last_message", recorder.last_init_message());
+    vio::io::Json reasons = vio::io::Json::Object();
+    for (const auto& [reason, frames] : recorder.init_reason_frames()) reasons.Set(reason, frames);
+    init.Set("frames_by_reason", std::move(reasons));
   }
   vio::io::Json speed = StageTimes(recorder.rows());
   speed.Set("data_s", data_s).Set("wall_s", wall_s).Set("x_real_time", wall_s > 0.0 ? data_s / wall_s : NAN);

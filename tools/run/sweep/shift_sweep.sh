@@ -18,7 +18,9 @@
 #
 # Environment (defaults in brackets): SEQUENCES [V1_01_easy:4 MH_01_easy:43], DURATION_S [0 = whole
 # sequence], SHIFTS_MS [0 50 -50 100 -100], MODES [estimate fixed], JOBS [2],
-# CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary.json exists].
+# CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary.json exists, e.g. to
+# redo only the table]. Columns: td_within_1ms_after_init_s counts from the first tracked state of the
+# last segment; td_within_1ms_after_data_start_s adds the init time (runs without resets only).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 build=${1:-build}
@@ -63,7 +65,11 @@ run_one() {
   local entry=$1 shift_ms=$2 mode=$3
   local name=${entry%%:*} start=${entry#*:}
   local dir="$out/runs/${name}_${mode}_${shift_ms}" cfg=$config
-  [[ $mode == fixed ]] && cfg=$fixed_config
+  case $mode in
+    estimate) ;;
+    fixed) cfg=$fixed_config ;;
+    *) echo "unknown td mode '$mode' (estimate | fixed)" >&2; return 1 ;;
+  esac
   if [[ $keep_runs == 1 && -f "$dir/summary.json" ]]; then return 0; fi
   render "$name" "$start" || return 1
   rm -rf "$dir" && mkdir -p "$dir"
@@ -95,7 +101,8 @@ def get(d, *keys):
         d = d[k]
     return d
 columns = ["sequence", "shift_ms", "td_mode", "initialized", "init_data_s", "resets", "segments",
-           "ate_rmse_m", "td_err_ms", "td_within_1ms_after_init_s", "rot_err_deg", "trans_err_cm",
+           "ate_rmse_m", "td_err_ms", "td_within_1ms_after_init_s", "td_within_1ms_after_data_start_s",
+           "rot_err_deg", "trans_err_cm",
            "x_real_time", "status"]
 rows = []
 for entry in sequences:
@@ -120,6 +127,10 @@ for entry in sequences:
                        trans_err_cm=None if trans is None else 100.0 * trans,
                        x_real_time=get(j, "speed", "x_real_time"),
                        status=get(j, "evaluation", "error") or "ok")
+            if row["init_data_s"] is not None and row["td_within_1ms_after_init_s"] is not None and row["resets"] == 0:
+                row["td_within_1ms_after_data_start_s"] = row["init_data_s"] + row["td_within_1ms_after_init_s"]
+            if not row["initialized"]:
+                row["status"] = "not initialized (last: {})".format(get(j, "init", "last_message") or get(j, "init", "last_reason"))
             rows.append(row)
 with open(os.path.join(out, "sweep.csv"), "w", newline="") as f:
     w = csv.DictWriter(f, fieldnames=columns)
@@ -129,14 +140,15 @@ def fmt(v, f="{:.3f}"):
     if v is None:
         return "-"
     return ("yes" if v else "no") if isinstance(v, bool) else f.format(v)
-print("| sequence | shift ms | td | init | init s | resets | ATE m | td err ms | td<1ms after init s | rot deg | trans cm | x RT | status |")
-print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+print("| sequence | shift ms | td | init | init s | resets | ATE m | td err ms | td<1ms after init s | td<1ms from start s | rot deg | trans cm | x RT | status |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
-    print("| {} | {:+.0f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
+    print("| {} | {:+.0f} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |".format(
         r["sequence"], r["shift_ms"], r["td_mode"], fmt(r["initialized"]), fmt(r["init_data_s"], "{:.1f}"),
         fmt(r["resets"], "{}"), fmt(r["ate_rmse_m"], "{:.4f}"), fmt(r["td_err_ms"], "{:.2f}"),
-        fmt(r["td_within_1ms_after_init_s"], "{:.1f}"), fmt(r["rot_err_deg"], "{:.3f}"),
-        fmt(r["trans_err_cm"], "{:.2f}"), fmt(r["x_real_time"], "{:.2f}"), r["status"]))
+        fmt(r["td_within_1ms_after_init_s"], "{:.1f}"), fmt(r["td_within_1ms_after_data_start_s"], "{:.1f}"),
+        fmt(r["rot_err_deg"], "{:.3f}"),
+        fmt(r["trans_err_cm"], "{:.2f}"), fmt(r["x_real_time"], "{:.2f}"), r["status"].replace("|", "\\|")))
 print()
 print("| sequence | td | ATE(0) m | ATE(+100)/ATE(0) | ATE(-100)/ATE(0) |")
 print("|---|---|---|---|---|")

@@ -66,7 +66,10 @@ struct EstimatorOptions {
 
   // --- Solver ---
   int max_num_iterations = 8;
-  double max_solver_time_s = 0.04;  ///< Wall-clock cap of one solve (s).
+  /// Wall-clock cap of one solve (s): a safety bound for real-time use. The iteration limit
+  /// bounds a normal solve (p99 28 ms on one idle core); a cap that binds makes the estimate
+  /// depend on machine load, so it is set above that.
+  double max_solver_time_s = 0.1;
   /// A solve stops when an iteration lowers the cost by less than this fraction. The window is
   /// warm-started, so one or two iterations reach the noise level; later ones mostly wander along
   /// the unobservable yaw / position directions.
