@@ -46,11 +46,6 @@ DEFINE_double(max_td_err_ms, 5.0, "success: time-offset error below (ms)");
 
 namespace {
 
-struct Truth {
-  vio::Pose T_b_c;
-  double td = 0.0;
-};
-
 struct Row {
   std::string dataset;
   double shift_ms = 0.0;
@@ -108,7 +103,7 @@ vio::StatusOr<TrackedSequence> TrackSequence(const vio::io::EurocDataset& data, 
   return out;
 }
 
-Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, const Truth& truth,
+Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, const vio::sim::CameraTruth& truth,
             const vio::InitializerOptions& initializer, const std::string& name, double shift_s, double start_s) {
   Row row;
   row.dataset = name;
@@ -238,17 +233,11 @@ int main(int argc, char** argv) {
       LOG(ERROR) << data.status().message();
       return 1;
     }
-    Truth truth;
-    truth.T_b_c = data->calibration().cameras[0].T_b_c;
-    truth.td = data->calibration().cameras[0].td;
-    if (std::filesystem::exists(vio::sim::TruthPath(root))) {
-      vio::StatusOr<vio::sim::SimTruth> sim = vio::sim::ReadSequenceTruth(root);
-      if (!sim.ok()) {
-        LOG(ERROR) << sim.status().message();
-        return 1;
-      }
-      truth.T_b_c = sim->rig.cameras[0].T_b_c;
-      truth.td = sim->rig.cameras[0].td;
+    const vio::StatusOr<vio::sim::CameraTruth> truth =
+        vio::sim::LookupCameraTruth(root, data->calibration().cameras[0]);
+    if (!truth.ok()) {
+      LOG(ERROR) << truth.status().message();
+      return 1;
     }
     const vio::StatusOr<TrackedSequence> tracked = TrackSequence(*data, config->frontend);
     if (!tracked.ok()) {
@@ -261,7 +250,7 @@ int main(int argc, char** argv) {
       // Only starts with a whole window of data left: a run cut short by the end of the sequence
       // says nothing about the initializer.
       for (double start = 0.0; start + FLAGS_window_s <= duration + 1e-9; start += FLAGS_start_every_s) {
-        rows.push_back(RunOnce(*data, *tracked, truth, config->initializer, root, shift_ms * 1e-3, start));
+        rows.push_back(RunOnce(*data, *tracked, *truth, config->initializer, root, shift_ms * 1e-3, start));
         const Row& r = rows.back();
         LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason
                   << (r.success ? " success" : "") << " after " << r.data_s << " s, " << r.attempts

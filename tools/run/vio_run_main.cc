@@ -64,12 +64,6 @@ using Clock = std::chrono::steady_clock;
 /// |td error| below which the time offset counts as converged (ms), as in the target.
 constexpr double kTdConvergedMs = 1.0;
 
-struct Truth {
-  std::string source;  ///< "sim_truth" or "sensor_yaml"
-  vio::Pose T_b_c;
-  double td = 0.0;  ///< s, after the applied shift
-};
-
 /// One frame of the run, as written to timing.csv.
 struct FrameRow {
   vio::TimestampNs t_cam_ns = 0;
@@ -85,20 +79,11 @@ struct Segment {
 
 double WallSeconds(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-StatusOr<Truth> ReadTruth(const vio::io::EurocDataset& dataset, const std::string& root, double shift_s) {
-  Truth truth;
-  truth.source = "sensor_yaml";
-  truth.T_b_c = dataset.calibration().cameras[0].T_b_c;
-  truth.td = dataset.calibration().cameras[0].td;
-  if (fs::exists(vio::sim::TruthPath(root))) {
-    StatusOr<vio::sim::SimTruth> sim = vio::sim::ReadSequenceTruth(root);
-    if (!sim.ok()) return sim.status();
-    if (sim->rig.cameras.empty()) return Status::Error(vio::sim::TruthPath(root) + ": no camera");
-    truth.source = "sim_truth";
-    truth.T_b_c = sim->rig.cameras[0].T_b_c;
-    truth.td = sim->rig.cameras[0].td;
-  }
-  truth.td -= shift_s;
+/// The true calibration of camera 0 with the applied camera-stamp shift (s) taken into td.
+StatusOr<vio::sim::CameraTruth> ReadTruth(const vio::io::EurocDataset& dataset, const std::string& root,
+                                          double shift_s) {
+  StatusOr<vio::sim::CameraTruth> truth = vio::sim::LookupCameraTruth(root, dataset.calibration().cameras[0]);
+  if (truth.ok()) (*truth).td -= shift_s;
   return truth;
 }
 
@@ -300,7 +285,7 @@ vio::io::Json CalibrationJson(const vio::EstimatorFrameOutput& e) {
   return json;
 }
 
-vio::io::Json TruthJson(const Truth& truth) {
+vio::io::Json TruthJson(const vio::sim::CameraTruth& truth) {
   vio::io::Json json = vio::io::Json::Object();
   json.Set("source", truth.source)
       .Set("td_ms", truth.td * 1e3)
@@ -309,7 +294,7 @@ vio::io::Json TruthJson(const Truth& truth) {
   return json;
 }
 
-vio::io::Json CalibrationErrorJson(const Segment& segment, const Truth& truth) {
+vio::io::Json CalibrationErrorJson(const Segment& segment, const vio::sim::CameraTruth& truth) {
   const vio::EstimatorFrameOutput& e = segment.outputs.back();
   vio::io::Json json = vio::io::Json::Object();
   json.Set("rotation_deg", vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI)
@@ -338,7 +323,7 @@ Status Run() {
   if (dataset->imu().empty() || dataset->images(0).empty()) return Status::Error(FLAGS_dataset + ": no IMU or no cam0 images");
 
   const double shift_s = FLAGS_time_shift_ms * 1e-3;
-  StatusOr<Truth> truth = ReadTruth(*dataset, FLAGS_dataset, shift_s);
+  StatusOr<vio::sim::CameraTruth> truth = ReadTruth(*dataset, FLAGS_dataset, shift_s);
   if (!truth.ok()) return truth.status();
 
   vio::PipelineSensors sensors;

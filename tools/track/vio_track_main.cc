@@ -90,30 +90,10 @@ StatusOr<cv::Mat> LoadMask(const std::string& path) {
   return mask;
 }
 
-/// The camera-IMU calibration under which the groundtruth is looked up.
-struct TruthCalibration {
-  vio::Pose T_b_c;
-  double td = 0.0;  ///< s: an image stamped t_cam was exposed at IMU time t_cam + td.
-  std::string source;  ///< "sim_truth" or "sensor_yaml"
-};
-
-/// The simulator's truth of camera `name` when the sequence at `root` has a truth file, else
-/// `sensor_yaml` (EuRoC is hardware-synchronized; a simulated sequence's sensor.yaml has no td).
-StatusOr<TruthCalibration> LookupTruthCalibration(const std::string& root, const vio::CameraCalibration& sensor_yaml) {
-  TruthCalibration truth{sensor_yaml.T_b_c, sensor_yaml.td, "sensor_yaml"};
-  if (!fs::exists(vio::sim::TruthPath(root))) return truth;
-  StatusOr<vio::sim::SimTruth> sim = vio::sim::ReadSequenceTruth(root);
-  if (!sim.ok()) return sim.status();
-  for (const vio::CameraCalibration& camera : sim->rig.cameras) {
-    if (camera.name == sensor_yaml.name) return TruthCalibration{camera.T_b_c, camera.td, "sim_truth"};
-  }
-  return Status::Error(vio::sim::TruthPath(root) + ": cameras: no camera named '" + sensor_yaml.name + "'");
-}
-
 /// Camera poses at the exposures of the images, from the groundtruth body poses.
 std::vector<std::optional<vio::Pose>> CameraPoses(const vio::io::EurocDataset& dataset,
                                                   const std::vector<vio::io::ImageRecord>& images,
-                                                  const TruthCalibration& calibration) {
+                                                  const vio::sim::CameraTruth& calibration) {
   std::vector<double> times;
   std::vector<vio::Pose> poses;
   for (const auto& gt : dataset.groundtruth()) {
@@ -198,7 +178,7 @@ Status Run() {
   if (ec) return Status::Error(FLAGS_out + ": cannot create the output folder: " + ec.message());
 
   const auto& images = dataset->images(0);
-  const auto truth = LookupTruthCalibration(FLAGS_dataset, calibration);
+  const auto truth = vio::sim::LookupCameraTruth(FLAGS_dataset, calibration);
   if (!truth.ok()) return truth.status();
   const auto poses = CameraPoses(*dataset, images, *truth);
   vio::TrackSequenceStats stats(**camera);

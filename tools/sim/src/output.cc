@@ -224,6 +224,16 @@ StatusOr<SimTruth> ReadSequenceTruth(const std::string& root) {
   return truth;
 }
 
+StatusOr<CameraTruth> LookupCameraTruth(const std::string& root, const CameraCalibration& sensor_yaml) {
+  if (!fs::exists(TruthPath(root))) return CameraTruth{sensor_yaml.T_b_c, sensor_yaml.td, "sensor_yaml"};
+  StatusOr<SimTruth> sim = ReadSequenceTruth(root);
+  if (!sim.ok()) return sim.status();
+  for (const CameraCalibration& camera : sim->rig.cameras) {
+    if (camera.name == sensor_yaml.name) return CameraTruth{camera.T_b_c, camera.td, "sim_truth"};
+  }
+  return Status::Error(TruthPath(root) + ": cameras: no camera named '" + sensor_yaml.name + "'");
+}
+
 Status WriteOptions::Validate() const {
   if (png_compression < 0 || png_compression > 9) return Status::Error("png_compression: must be in [0, 9]");
   return render.Validate();

@@ -51,6 +51,18 @@ std::string TruthPath(const std::string& root);
 /// copies). Use this, not ReadTruth, wherever a sequence may be a time-shifted copy.
 StatusOr<SimTruth> ReadSequenceTruth(const std::string& root);
 
+/// The true camera-IMU calibration of one camera of a sequence, and where it came from.
+struct CameraTruth {
+  Pose T_b_c;
+  double td = 0.0;     ///< s: an image stamped t_cam was exposed at IMU time t_cam + td.
+  std::string source;  ///< "sim_truth" or "sensor_yaml"
+};
+
+/// The simulator's truth (ReadSequenceTruth) of the camera named like `sensor_yaml` when the
+/// sequence at `root` has a truth file, else `sensor_yaml` itself (EuRoC is hardware-synchronized;
+/// a simulated sequence's sensor.yaml has no td). An error when the truth file lacks that camera.
+StatusOr<CameraTruth> LookupCameraTruth(const std::string& root, const CameraCalibration& sensor_yaml);
+
 struct WriteOptions {
   bool images = true;         ///< Render and write PNGs (false: feature-level mode).
   bool features = true;       ///< Write features.csv and landmarks.csv.
