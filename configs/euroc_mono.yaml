@@ -101,7 +101,7 @@ initializer:
     window_s: 1.0                  # stillness judged over this much data
     max_gyro_std: 0.05             # rad/s per axis (loose enough for rotor vibration)
     max_accel_std: 0.8             # m/s^2 per axis
-    max_parallax_px: 1.5           # mean feature motion over the window
+    max_parallax_px: 1.5           # image motion over the window (fitted motion field, noise removed)
     gyro_bias_prior_sigma: 0.005   # rad/s, prior on bg from the static mean
     gravity_prior_sigma_rad: 0.03  # prior on the gravity direction from the static mean
     prior_validity_s: 5.0          # priors apply if motion starts within this time

@@ -114,6 +114,8 @@ struct SlidingWindowEstimator::Impl {
   std::optional<ImuSample> propagated_last_sample;
 
   PoseManifold pose_manifold;
+  /// On the oldest state in every solve (the window's gauge).
+  estimator_internal::GaugeFixedPoseManifold gauge_manifold;
   std::unique_ptr<ceres::LossFunction> loss;
 };
 

@@ -111,6 +111,7 @@ void SlidingWindowEstimator::Impl::ReintegrateIfNeeded() {
 SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(const std::vector<Landmark*>& selected) {
   ceres::Problem problem(ProblemOptions());
   AddStateBlocks(&problem);
+  problem.SetManifold(frames.front()->pose.data(), &gauge_manifold);
   AddPriors(&problem);
   for (size_t k = 1; k < frames.size(); ++k) AddImuFactor(&problem, k);
   for (Landmark* l : selected) AddLandmarkFactors(&problem, l);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <ceres/manifold.h>
 
 #include "vio/backend/options.h"
 #include "vio/backend/parameter_blocks.h"
@@ -88,5 +89,26 @@ struct Parallax {
   int common = 0;
 };
 Parallax FrameParallax(const LandmarkMap& landmarks, const FrameState* a, const FrameState* b);
+
+/// Pose block manifold of the window's oldest state during a solve: only its tilt is free.
+///   Plus(x, [a, b]) = [p, Exp([a, b, 0]) * q]   (rotation perturbed in the world frame)
+///   Minus(y, x)     = the x, y components of Log(q_y * q_x^-1)
+/// Position and yaw about the world z axis (gravity) are the 4 directions no measurement of the
+/// window observes; with them free, every solve moves the whole window along them by an amount set
+/// only by the solver's damping, and those moves accumulate into the trajectory as yaw and position
+/// drift. A tilt step changes the yaw only at second order (|delta|^2 / 2).
+class GaugeFixedPoseManifold final : public ceres::Manifold {
+ public:
+  static constexpr int kTangentSize = 2;
+
+  int AmbientSize() const override { return kPoseBlockSize; }
+  int TangentSize() const override { return kTangentSize; }
+  bool Plus(const double* x, const double* delta, double* x_plus_delta) const override;
+  /// 7x2, row-major.
+  bool PlusJacobian(const double* x, double* jacobian) const override;
+  bool Minus(const double* y, const double* x, double* y_minus_x) const override;
+  /// 2x7, row-major.
+  bool MinusJacobian(const double* x, double* jacobian) const override;
+};
 
 }  // namespace vio::estimator_internal

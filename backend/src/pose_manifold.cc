@@ -64,13 +64,16 @@ bool PoseManifold::MinusJacobian(const double* x, double* jacobian) const {
 }
 
 PoseAmbientJacobian PoseManifold::AmbientJacobian(const double* x) {
-  // For a unit q, G^T G = I, so 2 G^T is the left inverse of PlusJacobian's rotation block; it
-  // also annihilates the radial direction q, along which Minus (which normalizes) is constant.
   PoseAmbientJacobian J = PoseAmbientJacobian::Zero();
   J.topLeftCorner<3, 3>().setIdentity();
-  J.bottomRightCorner<3, 4>() =
-      2.0 * QuaternionRightProductMatrix(Eigen::Quaterniond(PoseBlockRotation(x))).transpose();
+  J.bottomRightCorner<3, 4>() = RotationAmbientJacobian(x);
   return J;
+}
+
+Eigen::Matrix<double, 3, 4> PoseManifold::RotationAmbientJacobian(const double* x) {
+  // For a unit q, G^T G = I, so 2 G^T is the left inverse of PlusJacobian's rotation block; it
+  // also annihilates the radial direction q, along which Minus (which normalizes) is constant.
+  return 2.0 * QuaternionRightProductMatrix(Eigen::Quaterniond(PoseBlockRotation(x))).transpose();
 }
 
 PoseAmbientJacobian PoseManifold::MinusJacobianAt(const double* y, const double* x0) {

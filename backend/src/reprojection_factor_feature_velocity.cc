@@ -29,8 +29,8 @@ bool ReprojectionFactorFeatureVelocity::Evaluate(double const* const* parameters
   const Eigen::Vector3d bearing_host = ShiftedObservation(host_, td).homogeneous();
   // No body motion: the poses stay at their state instants and the observations move instead.
   const backend_internal::BodyMotion still;
-  const backend_internal::Transfer t =
-      backend_internal::TransferPoint(parameters[0], parameters[1], parameters[2], bearing_host / rho, still, still);
+  const backend_internal::Transfer t = backend_internal::TransferPoint(
+      parameters[0], parameters[1], parameters[2], bearing_host / rho, still, still, jacobians != nullptr);
   if (!(std::abs(t.p_c_target.z()) > kMinTargetDepth)) return false;
   const backend_internal::Projection proj = backend_internal::Project(t.p_c_target);
   Eigen::Map<Eigen::Vector2d>{residuals} = sqrt_information_ * (proj.uv - ShiftedObservation(target_, td));

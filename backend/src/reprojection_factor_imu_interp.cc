@@ -32,7 +32,8 @@ bool ReprojectionFactorImuInterp::Evaluate(double const* const* parameters, doub
   const double td = parameters[4][0];
   const Eigen::Vector3d bearing_host(host_.uv.x(), host_.uv.y(), 1.0);
   const backend_internal::Transfer t = backend_internal::TransferPoint(
-      parameters[0], parameters[1], parameters[2], bearing_host / rho, MotionOf(host_, td), MotionOf(target_, td));
+      parameters[0], parameters[1], parameters[2], bearing_host / rho, MotionOf(host_, td), MotionOf(target_, td),
+      /*with_derivatives=*/jacobians != nullptr);
   if (!(std::abs(t.p_c_target.z()) > kMinTargetDepth)) return false;
   const backend_internal::Projection proj = backend_internal::Project(t.p_c_target);
   Eigen::Map<Eigen::Vector2d>{residuals} = sqrt_information_ * (proj.uv - target_.uv);

@@ -27,9 +27,10 @@ struct Transfer {
 };
 
 /// Pose blocks in the layout of parameter_blocks.h (T_w_b of host and target, T_b_c).
+/// Without `with_derivatives` only p_c_target is set (the derivative members are left unset).
 Transfer TransferPoint(const double* host_pose, const double* target_pose, const double* extrinsic,
                        const Eigen::Vector3d& p_c_host, const BodyMotion& host_motion,
-                       const BodyMotion& target_motion);
+                       const BodyMotion& target_motion, bool with_derivatives);
 
 /// Normalized-plane projection [x / z, y / z] and its 2x3 derivative.
 struct Projection {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
@@ -43,6 +44,21 @@ bool WarpedPatchInside(const cv::Mat& image, const AffineWarp& warp, double half
   return true;
 }
 
+/// Samples the patch of `reference`'s layout (row-major, `radius` samples either side of the
+/// centre) through `warp` into `samples`. The caller checked that the warped patch is inside.
+void SampleWarpedPatch(const cv::Mat& image, const AffineWarp& warp, int radius, int stride,
+                       Eigen::VectorXf* samples) {
+  const double step_x = stride * warp.A(0, 0);
+  const double step_y = stride * warp.A(1, 0);
+  float* out = samples->data();
+  for (int j = -radius; j <= radius; ++j) {
+    const double v = j * stride;
+    double x = warp.centre.x() - radius * step_x + v * warp.A(0, 1);
+    double y = warp.centre.y() - radius * step_y + v * warp.A(1, 1);
+    for (int i = -radius; i <= radius; ++i, x += step_x, y += step_y) *out++ = Bilinear(image, x, y);
+  }
+}
+
 }  // namespace
 
 bool AffineTemplate::Build(const cv::Mat& image, const Eigen::Vector2d& anchor_px, int half_size, int stride) {
@@ -50,48 +66,44 @@ bool AffineTemplate::Build(const cv::Mat& image, const Eigen::Vector2d& anchor_p
   half_size_ = half_size;
   stride_ = stride;
   const int radius = stride > 0 ? half_size / stride : 0;  // in samples
+  const int h = radius * stride;
   const AffineWarp at_anchor{Eigen::Matrix2d::Identity(), anchor_px};
   // One extra pixel for the central-difference gradients.
-  if (radius < 1 || !WarpedPatchInside(image, at_anchor, radius * stride + 1)) return false;
+  if (radius < 1 || !WarpedPatchInside(image, at_anchor, h + 1)) return false;
+  // Every sample and its gradient neighbours lie on the unit grid through the anchor, so one
+  // interpolation per grid pixel serves them all.
+  const int dense_side = 2 * h + 3;
+  std::vector<float> dense(static_cast<size_t>(dense_side * dense_side));
+  const double x_start = anchor_px.x() - (h + 1);
+  const double y_start = anchor_px.y() - (h + 1);
+  for (int yy = 0; yy < dense_side; ++yy) {
+    for (int xx = 0; xx < dense_side; ++xx) dense[yy * dense_side + xx] = Bilinear(image, x_start + xx, y_start + yy);
+  }
+  const auto at = [&](int u, int v) { return static_cast<double>(dense[(v + h + 1) * dense_side + u + h + 1]); };
+
   const int side = 2 * radius + 1;
-  const size_t n = static_cast<size_t>(side * side);
+  const Eigen::Index n = side * side;
   values_.resize(n);
-  steepest_.resize(6 * n);
-  double sum = 0.0;
-  double sum_sq = 0.0;
-  Eigen::Matrix<double, 6, 6> hessian = Eigen::Matrix<double, 6, 6>::Zero();
-  size_t k = 0;
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> sd(6, n);
+  Eigen::Index k = 0;
   for (int j = -radius; j <= radius; ++j) {
     for (int i = -radius; i <= radius; ++i, ++k) {
-      const double u = i * stride;
-      const double v = j * stride;
-      const double x = anchor_px.x() + u;
-      const double y = anchor_px.y() + v;
-      const double value = Bilinear(image, x, y);
-      const double gx = 0.5 * (Bilinear(image, x + 1.0, y) - Bilinear(image, x - 1.0, y));
-      const double gy = 0.5 * (Bilinear(image, x, y + 1.0) - Bilinear(image, x, y - 1.0));
+      const int u = i * stride;
+      const int v = j * stride;
+      const double gx = 0.5 * (at(u + 1, v) - at(u - 1, v));
+      const double gy = 0.5 * (at(u, v + 1) - at(u, v - 1));
       // d(image point)/d(params) for W(u; p) = [(1+p0) u + p2 v + p4, p1 u + (1+p3) v + p5].
-      Eigen::Matrix<double, 6, 1> sd;
-      sd << gx * u, gy * u, gx * v, gy * v, gx, gy;
-      hessian.noalias() += sd * sd.transpose();
-      for (int c = 0; c < 6; ++c) steepest_[6 * k + c] = static_cast<float>(sd[c]);
-      values_[k] = static_cast<float>(value);
-      sum += value;
-      sum_sq += value * value;
+      sd.col(k) << gx * u, gy * u, gx * v, gy * v, gx, gy;
+      values_[k] = static_cast<float>(at(u, v));
     }
   }
-  const double mean = sum / n;
-  std_ = std::sqrt(std::max(0.0, sum_sq / n - mean * mean));
-  for (float& value : values_) value -= static_cast<float>(mean);
-  sd_sum_.setZero();
-  sd_dot_.setZero();
-  for (size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < 6; ++c) {
-      sd_sum_[c] += steepest_[6 * i + c];
-      sd_dot_[c] += static_cast<double>(steepest_[6 * i + c]) * values_[i];
-    }
-  }
+  const double mean = values_.cast<double>().mean();
+  values_.array() -= static_cast<float>(mean);
+  std_ = std::sqrt(values_.cast<double>().squaredNorm() / n);
+  steepest_ = sd.cast<float>();
+  sd_dot_ = steepest_.cast<double>() * values_.cast<double>();
   if (std_ < kMinPatchStd) return false;
+  const Eigen::Matrix<double, 6, 6> hessian = sd * sd.transpose();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(hessian, Eigen::EigenvaluesOnly);
   if (!(eigen.eigenvalues()[0] > kMinHessianEigenPerPixel * n)) return false;
   hessian_inv_ = hessian.inverse();
@@ -105,54 +117,25 @@ AffineAlignmentResult AlignAffine(const AffineTemplate& reference, const cv::Mat
   const int stride = reference.stride();
   const int radius = reference.half_size() / stride;
   const int h = radius * stride;
-  const size_t n = reference.values().size();
-  const std::vector<float>& tmpl = reference.values();
-  const std::vector<float>& sd = reference.steepest_descent();
+  const Eigen::VectorXf& tmpl = reference.values();
+  const Eigen::Index n = tmpl.size();
   const double t_std = reference.std_dev();
+  Eigen::VectorXf warped(n);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     if (!WarpedPatchInside(image, *warp, h)) return result;
-    // One pass over the warped patch. With gain g and mean m of the warped samples w, the
-    // residual is e = g (w - m) - t, so sum(s e) = g sum(s w) - g m sum(s) - sum(s t) and
-    // sum(e^2) = 2 n var(t) - 2 g sum(w t) (t has zero mean): only sums of w are needed here.
-    const double step_x = stride * warp->A(0, 0);
-    const double step_y = stride * warp->A(1, 0);
-    double sum = 0.0;
-    double sum_sq = 0.0;
-    double sum_wt = 0.0;
-    double sw[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
-    size_t k = 0;
-    for (int j = -radius; j <= radius; ++j) {
-      // Float within a row (fast), double across rows (the sums are later differenced).
-      float row_sw[6] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
-      float row_sum = 0.0f;
-      float row_sum_sq = 0.0f;
-      float row_wt = 0.0f;
-      const double v = j * stride;
-      double x = warp->centre.x() - radius * step_x + v * warp->A(0, 1);
-      double y = warp->centre.y() - radius * step_y + v * warp->A(1, 1);
-      for (int i = -radius; i <= radius; ++i, ++k, x += step_x, y += step_y) {
-        const float w = Bilinear(image, x, y);
-        row_sum += w;
-        row_sum_sq += w * w;
-        row_wt += w * tmpl[k];
-        const float* s = &sd[6 * k];
-        for (int c = 0; c < 6; ++c) row_sw[c] += s[c] * w;
-      }
-      sum += row_sum;
-      sum_sq += row_sum_sq;
-      sum_wt += row_wt;
-      for (int c = 0; c < 6; ++c) sw[c] += row_sw[c];
-    }
-    const double mean = sum / n;
-    const double variance = sum_sq / n - mean * mean;
+    SampleWarpedPatch(image, *warp, radius, stride, &warped);
+    // With gain g and mean m of the warped samples w, the residual is e = g (w - m) - t, so
+    // sum(s e) = g sum(s (w - m)) - sum(s t) and sum(e^2) = 2 n var(t) - 2 g sum((w - m) t)
+    // (t has zero mean). Centring w first keeps these float sums free of cancellation.
+    const double mean = warped.cast<double>().mean();
+    warped.array() -= static_cast<float>(mean);
+    const double variance = static_cast<double>(warped.squaredNorm()) / n;
     if (!(variance > 0.0)) return result;
     // Gain and bias: the warped patch is brought to the reference's mean (zero) and contrast.
     const double gain = t_std / std::sqrt(variance);
-    Eigen::Matrix<double, 6, 1> b;
-    for (int c = 0; c < 6; ++c) {
-      b[c] = gain * (sw[c] - mean * reference.steepest_descent_sum()[c]) - reference.steepest_descent_dot()[c];
-    }
-    const double residual_sq = std::max(0.0, 2.0 * n * t_std * t_std - 2.0 * gain * sum_wt);
+    const Eigen::Matrix<double, 6, 1> b =
+        gain * (reference.steepest_descent() * warped).cast<double>() - reference.steepest_descent_dot();
+    const double residual_sq = std::max(0.0, 2.0 * n * t_std * t_std - 2.0 * gain * warped.dot(tmpl));
     result.residual_ratio = std::sqrt(residual_sq / n) / t_std;
     const Eigen::Matrix<double, 6, 1> dp = reference.hessian_inverse() * b;
 

@@ -12,8 +12,6 @@ namespace vio {
 namespace {
 
 constexpr int kMinPointsForFundamental = 8;
-/// Aperture of the Sobel derivatives inside the corner response.
-constexpr int kSobelAperture = 3;
 /// Half-size of the cornerSubPix window: 7x7 pixels, small enough not to slide onto a neighbour.
 constexpr int kSubpixelHalfWindow = 3;
 /// The affine refinement may move a KLT position by at most this (pixels): KLT is accurate to a
@@ -298,7 +296,7 @@ const cv::Mat& FeatureTracker::DetectionImage() const {
 
 void FeatureTracker::CollectCandidates(const cv::Mat& level_image) {
   const int scale = 1 << options_.detection_level;
-  cv::cornerMinEigenVal(level_image, response_, options_.corner_block_size, kSobelAperture);
+  corner_response_.Compute(level_image, options_.corner_block_size, &response_);
   double max_response = 0.0;
   cv::minMaxLoc(response_, nullptr, &max_response);
   candidates_.clear();

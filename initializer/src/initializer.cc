@@ -12,6 +12,7 @@
 #include "vio/core/time.h"
 #include "vio/frontend/parallax.h"
 #include "vio/initializer/gyro_alignment.h"
+#include "vio/initializer/image_motion.h"
 #include "vio/initializer/inertial_alignment.h"
 #include "vio/initializer/sfm.h"
 
@@ -22,8 +23,9 @@ namespace {
 constexpr double kImuRetentionMargin = 0.1;
 // A static window must span at least this fraction of StaticStartOptions::window_s.
 constexpr double kStaticWindowFill = 0.9;
-// Parallax needs this many common features to call the images still.
-constexpr int kStaticMinCommonFeatures = 10;
+// The image motion needs this many common features to call the images still: its noise floor
+// falls with the count, and 40 coordinates keep the 8-parameter field well overdetermined.
+constexpr int kStaticMinCommonFeatures = 20;
 
 using Clock = std::chrono::steady_clock;
 
@@ -162,9 +164,9 @@ bool Initializer::UpdateStatic(const TrackedFrame& frame) {
   const TrackedFrame& oldest = recent_frames_.front();
   if (frame.t - oldest.t < kStaticWindowFill * opt.window_s) return false;
 
-  const ParallaxResult parallax = ComputeParallax(oldest, frame);
-  if (parallax.num_common < kStaticMinCommonFeatures ||
-      parallax.mean_normalized * sensors_.focal_length_px > opt.max_parallax_px) {
+  const ImageMotion motion = MeasureImageMotion(oldest, frame);
+  if (!motion.valid || motion.num_common < kStaticMinCommonFeatures ||
+      motion.motion_rms * sensors_.focal_length_px > opt.max_parallax_px) {
     return false;
   }
   // IMU variance over the same span (IMU and camera clocks differ by td, small against the window).

@@ -2,7 +2,9 @@
 // IMU noise and bias random walk): from a hand-off with a wrong extrinsic and time offset it
 // tracks the trajectory and recovers the calibration.
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -52,8 +54,9 @@ SimRun RunCircle(const BackendOptions& options, const SimRunOptions& run_options
 }
 
 // Hand-off errors: extrinsic 2 deg and 5 cm, time offset 20 ms (SimRunOptions defaults).
-// Measured (seed 3, Release, deterministic options): ATE 0.0185 m, td error 0.28 ms, rotation
-// 0.10 deg, translation 0.62 cm; the bounds leave 2-5x margin and stay far below the hand-off errors.
+// Measured (seed 3, Release, deterministic options): ATE 0.0205 m, td error 0.19 ms, rotation
+// 0.10 deg, translation 1.6 cm; the bounds leave 1.5-8x margin and stay far below the hand-off
+// errors. (Over seeds 3-10 the ATE is 0.021-0.063 m, mean 0.035 m; extrinsic translation 0.8-2.6 cm.)
 TEST(EstimatorSim, RecoversExtrinsicAndTimeOffset) {
   const SimRun run = RunCircle(estimator_bench::DeterministicOptions());
   ASSERT_EQ(run.final_status, EstimatorStatus::kTracking) << run.last_error;
@@ -81,6 +84,20 @@ TEST(EstimatorSim, RecoversExtrinsicAndTimeOffset) {
   }
   EXPECT_GT(oldest, 100);
   EXPECT_GT(second_newest, 10);
+  // The hand-off's states are true and no measurement observes the world yaw or position: the
+  // window must not wander along them. Measured: heading error 90th percentile 0.30 deg (1.01 deg
+  // with the oldest state's position and yaw left free in the solves).
+  std::vector<double> heading_err_deg;
+  for (const auto& f : run.frames) {
+    const Eigen::Matrix3d R_err =
+        f.output.T_w_b.q().toRotationMatrix() * f.T_w_b_true.q().toRotationMatrix().transpose();
+    heading_err_deg.push_back(std::abs(std::atan2(R_err(1, 0), R_err(0, 0))) * 180.0 / M_PI);
+  }
+  std::sort(heading_err_deg.begin(), heading_err_deg.end());
+  const double heading_p90 = heading_err_deg[heading_err_deg.size() * 9 / 10];
+  std::printf("heading error p90 %.3f deg\n", heading_p90);
+  EXPECT_LT(heading_p90, 0.7);
+
   // Over the last quarter the calibration has settled: no frame far from the truth.
   for (size_t k = 3 * run.frames.size() / 4; k < run.frames.size(); ++k) {
     EXPECT_LT(std::abs(run.frames[k].output.td - run.td_true), 3e-3) << k;

@@ -2,32 +2,16 @@
 
 #include <random>
 
-#include <ceres/manifold_test_utils.h>
 #include <gtest/gtest.h>
 
+#include "manifold_test_util.h"
 #include "vio/core/so3.h"
 
 namespace vio {
 namespace {
 
 using ceres::Vector;
-// EXPECT_THAT_MANIFOLD_INVARIANTS_HOLD names its matchers unqualified.
-using ceres::HasCorrectMinusJacobianAt;
-using ceres::HasCorrectPlusJacobianAt;
-using ceres::HasCorrectRightMultiplyByPlusJacobianAt;
-using ceres::MinusPlusIsIdentityAt;
-using ceres::MinusPlusJacobianIsIdentityAt;
-using ceres::PlusMinusIsIdentityAt;
-using ceres::XMinusXIsZeroAt;
-using ceres::XPlusZeroIsXAt;
-
-Vector RandomPoseBlock(std::mt19937& rng) {
-  std::normal_distribution<double> normal(0.0, 1.0);
-  Eigen::Vector4d q(normal(rng), normal(rng), normal(rng), normal(rng));
-  Vector x(7);
-  x << 3.0 * normal(rng), 3.0 * normal(rng), 3.0 * normal(rng), q.normalized();
-  return x;
-}
+using test::RandomPoseBlock;
 
 Vector RandomTangent(std::mt19937& rng, double rotation_scale) {
   std::normal_distribution<double> normal(0.0, 1.0);

@@ -5,8 +5,8 @@
 //
 // The reasons asserted were the same for three seed sets (here, +100, +200): not_enough_rotation
 // (excitation 0.02-0.04 < 0.1) without rotation or about one axis; scale_not_positive (|scale| <
-// 3e-3) when the camera rotates without the body accelerating; not_enough_parallax when hovering
-// under 1 px feature noise; a static start when hovering under tracker-like noise.
+// 3e-3) when the camera rotates without the body accelerating; a static start when hovering (under
+// 1 px feature noise as well as tracker-like noise), and never one for slow constant-rate motion.
 
 #include <algorithm>
 #include <cmath>
@@ -26,6 +26,8 @@
 #include "vio/sim/simulator.h"
 #include "vio/sim/tracked_frames.h"
 #include "vio/sim/trajectory.h"
+
+#include "sim_fixture.h"
 
 namespace vio {
 namespace {
@@ -115,15 +117,15 @@ sim::SimulatedSequence SimulateSpec(const MotionSpec& spec, uint64_t seed, doubl
 struct RunOutcome {
   InitResult result;
   std::map<InitFailure, int> reason_counts;  ///< Frames after which each reason was reported.
+  int frames = 0;
+  int static_frames = 0;  ///< Frames after which the status was kStaticWaitingForMotion.
 };
 
 // Feeds camera 0 and the IMU in time order, as a driver would, until done or the end of the data.
 RunOutcome RunInitializer(const sim::SimulatedSequence& seq) {
   const CameraCalibration& cam = seq.truth.cameras[0];
   std::unique_ptr<CameraModel> camera = std::move(cam.MakeModel()).value();
-  InitializerSensors sensors;
-  sensors.focal_length_px = 0.5 * (cam.params[0] + cam.params[1]);
-  sensors.imu_noise = seq.truth.imu.noise;
+  const InitializerSensors sensors = test::SimSensors(seq);
   InitializerOptions options;
   options.convergence.max_data_time_s = kMaxDataTime;
   StatusOr<Initializer> init = Initializer::Create(options, sensors);
@@ -139,6 +141,8 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq) {
     EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, sim::PixelSource::kNoisy)).ok());
     const InitResult& r = init->result();
     ++run.reason_counts[r.reason];
+    ++run.frames;
+    if (r.status == InitStatus::kStaticWaitingForMotion) ++run.static_frames;
     if (init->done()) break;
   }
   run.result = init->result();
@@ -291,33 +295,54 @@ TEST(DegenerateMotion, RotationAboutOneAxisEndsWithNotEnoughRotation) {
   EXPECT_EQ(DominantReason(run), InitFailure::kNotEnoughRotation) << Describe(run);
 }
 
-// Near-stationary with millimetre and sub-degree jitter (accelerations ~0.15 m/s^2, image motion
-// below a pixel) seen with Huang's 1 px feature noise: the mean displacement of noisy features
-// (~1.8 px) exceeds the stillness threshold, so no static start; the SfM finds no parallax.
-TEST(DegenerateMotion, HoveringEndsWithNotEnoughParallax) {
+MotionSpec HoveringSpec() {
   MotionSpec spec;
   spec.position.amplitude = Eigen::Vector3d(0.002, 0.002, 0.001);
   spec.position.period_s = Eigen::Vector3d(0.7, 0.9, 1.1);
   spec.angles.amplitude = Eigen::Vector3d(0.001, 0.001, 0.0015);
   spec.angles.period_s = Eigen::Vector3d(0.8, 1.0, 1.3);
-  const sim::SimulatedSequence seq = SimulateSpec(spec, 35);
-  const RunOutcome run = RunInitializer(seq);
-  ExpectFailureOrWait("hovering", seq, run);
-  EXPECT_EQ(DominantReason(run), InitFailure::kNotEnoughParallax) << Describe(run);
+  return spec;
 }
 
-// The same hovering seen by a tracker with 0.2 px noise: below the stillness threshold, so the
-// initializer reports a static start and waits for motion.
-TEST(DegenerateMotion, HoveringWithTrackerNoiseWaitsForMotion) {
-  MotionSpec spec;
-  spec.position.amplitude = Eigen::Vector3d(0.002, 0.002, 0.001);
-  spec.position.period_s = Eigen::Vector3d(0.7, 0.9, 1.1);
-  spec.angles.amplitude = Eigen::Vector3d(0.001, 0.001, 0.0015);
-  spec.angles.period_s = Eigen::Vector3d(0.8, 1.0, 1.3);
-  const sim::SimulatedSequence seq = SimulateSpec(spec, 35, 0.2);
+// Near-stationary with millimetre and milliradian jitter (accelerations ~0.15 m/s^2; the image
+// moves by up to ~1.9 px between frames a second apart, 1 px on average), seen with Huang's 1 px
+// feature noise. The mean displacement of the noisy features exceeds the 1.5 px stillness threshold
+// by noise alone (~1.8 px), which made this case end in not_enough_parallax; the stillness test now
+// fits the motion field and removes the part the noise explains (MeasureImageMotion), so the
+// hovering platform counts as still, as it does under tracker-like noise: the jitter itself only
+// reaches the threshold on a few frames, which restart the static period.
+void ExpectHoveringWaitsForMotion(const char* name, double pixel_noise_sigma) {
+  const sim::SimulatedSequence seq = SimulateSpec(HoveringSpec(), 35, pixel_noise_sigma);
   const RunOutcome run = RunInitializer(seq);
-  ExpectFailureOrWait("hovering, tracker noise", seq, run);
-  EXPECT_EQ(run.result.status, InitStatus::kStaticWaitingForMotion);
+  ExpectFailureOrWait(name, seq, run);
+  std::printf("%s: static after %d of %d frames\n", name, run.static_frames, run.frames);
+  EXPECT_EQ(run.result.status, InitStatus::kStaticWaitingForMotion) << Describe(run);
+  // Every frame but those of the first (filling) window and a few at the jitter's peaks.
+  EXPECT_GT(run.static_frames, 0.8 * run.frames) << Describe(run);
+  EXPECT_TRUE(run.result.static_prior.has_value());
+}
+
+TEST(DegenerateMotion, HoveringUnderPixelNoiseWaitsForMotion) { ExpectHoveringWaitsForMotion("hovering", 1.0); }
+
+TEST(DegenerateMotion, HoveringWithTrackerNoiseWaitsForMotion) {
+  ExpectHoveringWaitsForMotion("hovering, tracker noise", 0.2);
+}
+
+// Slow motions at constant rate leave the IMU variance at its noise level, so only the images can
+// tell them from stillness: a 1 cm/s drift (~3 px/s on the floor 1.5 m below) and a 0.4 deg/s
+// tilt (~3 px/s), each under 1 px feature noise, must never be reported as static.
+TEST(DegenerateMotion, SlowConstantRateMotionIsNotStatic) {
+  MotionSpec drift;
+  drift.velocity_w = Eigen::Vector3d(0.01, 0.0, 0.0);
+  MotionSpec tilt;
+  tilt.angle_rate = Eigen::Vector3d(0.4 * M_PI / 180.0, 0.0, 0.0);
+  for (const auto& [name, spec] : {std::make_pair("slow drift", drift), std::make_pair("slow tilt", tilt)}) {
+    const sim::SimulatedSequence seq = SimulateSpec(spec, 37);
+    const RunOutcome run = RunInitializer(seq);
+    ExpectFailureOrWait(name, seq, run);
+    // A static period seen at any time leaves its prior behind.
+    EXPECT_FALSE(run.result.static_prior.has_value()) << name << ": " << Describe(run);
+  }
 }
 
 // Rotation about all axes about a fixed body position: only the 10 cm lever arm translates the

@@ -31,9 +31,7 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, con
                           bool noisy) {
   const CameraCalibration& cam = seq.truth.cameras[0];
   std::unique_ptr<CameraModel> camera = std::move(cam.MakeModel()).value();
-  InitializerSensors sensors;
-  sensors.focal_length_px = 0.5 * (cam.params[0] + cam.params[1]);
-  sensors.imu_noise = seq.truth.imu.noise;
+  const InitializerSensors sensors = test::SimSensors(seq);
   StatusOr<Initializer> init = Initializer::Create(options, sensors);
   CHECK(init.ok()) << init.status().message();
   const std::vector<ImuSample> imu = seq.ImuSamples();
@@ -74,7 +72,25 @@ class HuangProtocol : public ::testing::TestWithParam<PipelineCase> {};
 
 struct HandOffErrors {
   double rot_deg = 0.0, td_ms = 0.0, trans_m = 0.0, scale_pct = 0.0, gravity_deg = 0.0;
+  double bg = 0.0;  ///< rad/s
+  double ba = 0.0;  ///< m/s^2
 };
+
+// Huang et al.'s targets (medians): rotation 0.15 deg, td 1 ms, scale 1 %, gravity 0.5 deg, and
+// translation 2 cm. Single runs are held to the same except the translation, 3 cm: the lever arm is
+// observed only through angular accelerations, and in the 25-seed rendered protocol
+// (tools/init_bench/huang_protocol.sh) a quarter of the runs exceed 2.3 cm with a median of 1.2 cm.
+// The issue sets no bias targets; the limits are about twice the worst of those 125 runs
+// (0.9 mrad/s and 0.035 m/s^2).
+void ExpectWithinTargets(const HandOffErrors& e) {
+  EXPECT_LT(e.rot_deg, 0.15);
+  EXPECT_LT(e.td_ms, 1.0);
+  EXPECT_LT(e.trans_m, 0.03);
+  EXPECT_LT(e.scale_pct, 1.0);
+  EXPECT_LT(e.gravity_deg, 0.5);
+  EXPECT_LT(e.bg, 2e-3);
+  EXPECT_LT(e.ba, 0.07);
+}
 
 HandOffErrors Errors(const sim::SimulatedSequence& seq, const InitResult& r, const char* label) {
   const InitEstimate& e = *r.estimate;
@@ -93,12 +109,15 @@ HandOffErrors Errors(const sim::SimulatedSequence& seq, const InitResult& r, con
   const Pose T_w_b0_true = seq.trajectory->Evaluate(first.t_cam + cam.td).T_w_b;
   out.gravity_deg = AngleDeg(first.T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ(),
                              T_w_b0_true.q().conjugate() * Eigen::Vector3d::UnitZ());
+  // Against the initial biases: their random walk moves them by ~1e-4 rad/s and ~0.01 m/s^2 here.
+  out.bg = (e.bg - seq.bg0).norm();
+  out.ba = (e.ba - seq.ba0).norm();
   std::printf("%s td %+.3f: %.2f s data, %d kf, %.1f ms (sfm %.1f, gyro %.1f, joint %.1f, lin %.1f, ref %.1f): "
               "rot %.3f deg, td %.3f ms, p %.4f m, scale %.2f %%, g %.3f deg, bg %.4f, ba %.4f\n",
               label, cam.td, r.data_time_s, r.num_keyframes, r.last_attempt_times.total_ms, r.last_attempt_times.sfm_ms,
               r.last_attempt_times.gyro_ms, r.last_attempt_times.joint_ms, r.last_attempt_times.linear_ms,
               r.last_attempt_times.refine_ms, out.rot_deg, out.td_ms, out.trans_m, out.scale_pct, out.gravity_deg,
-              (e.bg - seq.bg0).norm(), (e.ba - seq.ba0).norm());
+              out.bg, out.ba);
   return out;
 }
 
@@ -110,12 +129,7 @@ TEST_P(HuangProtocol, InitializesWithCalibrationFromIdealTracks) {
   const RunOutcome run = RunInitializer(seq, 1.0, TestOptions(), false);
   const InitResult& r = run.result;
   ASSERT_EQ(r.status, InitStatus::kSucceeded) << ToString(r.reason) << ": " << r.message;
-  const HandOffErrors e = Errors(seq, r, "ideal");
-  EXPECT_LT(e.rot_deg, 0.15);
-  EXPECT_LT(e.td_ms, 1.0);
-  EXPECT_LT(e.trans_m, 0.03);
-  EXPECT_LT(e.scale_pct, 1.0);
-  EXPECT_LT(e.gravity_deg, 0.5);
+  ExpectWithinTargets(Errors(seq, r, "ideal"));
   EXPECT_LT(r.data_time_s, 15.0);
 }
 
@@ -129,13 +143,7 @@ TEST_P(HuangProtocolRealistic, InitializesWithCalibrationFromRealisticTracks) {
   const RunOutcome run = RunInitializer(seq, 1.0, TestOptions(), true);
   const InitResult& r = run.result;
   ASSERT_EQ(r.status, InitStatus::kSucceeded) << ToString(r.reason) << ": " << r.message;
-  const HandOffErrors e = Errors(seq, r, "realistic");
-  // Huang et al.'s targets are medians (translation 2 cm); single runs get 3 cm.
-  EXPECT_LT(e.rot_deg, 0.15);
-  EXPECT_LT(e.td_ms, 1.0);
-  EXPECT_LT(e.trans_m, 0.03);
-  EXPECT_LT(e.scale_pct, 1.0);
-  EXPECT_LT(e.gravity_deg, 0.5);
+  ExpectWithinTargets(Errors(seq, r, "realistic"));
   EXPECT_LT(r.data_time_s, 10.0);
 }
 

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "vio/core/so3.h"
+#include "vio/initializer/initializer.h"
 #include "vio/initializer/types.h"
 #include "vio/sim/simulator.h"
 #include "vio/sim/tracked_frames.h"
@@ -73,6 +74,15 @@ inline Eigen::Vector3d TrueGravityC0(const sim::SimulatedSequence& seq, double s
 }
 
 /// Readable name of a (time offset, seed) test case for gtest, e.g. td_plus50ms_seed11.
+/// The initializer's sensors for camera 0 and the IMU of a simulated sequence.
+inline InitializerSensors SimSensors(const sim::SimulatedSequence& seq) {
+  const CameraCalibration& cam = seq.truth.cameras[0];
+  InitializerSensors sensors;
+  sensors.focal_length_px = 0.5 * (cam.params[0] + cam.params[1]);
+  sensors.imu_noise = seq.truth.imu.noise;
+  return sensors;
+}
+
 inline std::string TdSeedName(double td_s, uint64_t seed) {
   const long td_ms = std::lround(td_s * 1e3);
   return std::string("td_") + (td_ms < 0 ? "minus" : "plus") + std::to_string(std::labs(td_ms)) + "ms_seed" +

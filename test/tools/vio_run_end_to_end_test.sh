@@ -23,9 +23,11 @@ out = sys.argv[1]
 for name in ["trajectory.tum", "trajectory.csv", "calibration.csv", "timing.csv", "summary.json"]:
     assert os.path.getsize(os.path.join(out, name)) > 0, name + " is missing or empty"
 s = json.load(open(os.path.join(out, "summary.json")))
-for key in ["dataset", "frames", "init", "initializations", "resets", "speed", "truth", "final",
+for key in ["dataset", "frames", "init", "initializations", "resets", "speed", "memory", "truth", "final",
             "calibration_error", "evaluation"]:
     assert key in s, "summary.json has no " + key
+assert s["memory"]["peak_rss_mb"] > 0.0, s["memory"]
+assert s["speed"]["pipeline_s"] > 0.0 and s["speed"]["image_read_ms_mean"] > 0.0, s["speed"]
 assert s["truth"]["source"] == "sim_truth", s["truth"]
 assert abs(s["truth"]["td_ms"] - 20.0) < 1e-6, "the applied shift must move the true td to +20 ms"
 assert s["init"]["initialized"], "never initialized: %s" % s["init"]

@@ -5,8 +5,6 @@
 //   vio_estimator_bench --seconds 60 --out DIR [--scenario huang_circle|euroc_room]
 //                       [--groundtruth FILE] [--td_ms 30] [--config FILE]
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,6 +21,7 @@
 #include "vio/core/stats.h"
 #include "vio/io/json.h"
 #include "vio/io/options_pipeline.h"
+#include "vio/io/process.h"
 
 DEFINE_string(scenario, "huang_circle", "huang_circle | euroc_room");
 DEFINE_string(groundtruth, "", "euroc_room: TUM or EuRoC groundtruth file driving the motion");
@@ -39,12 +38,6 @@ DEFINE_string(out, "", "output folder (frames.csv, summary.json)");
 
 namespace vio {
 namespace {
-
-double PeakRssMb() {
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
 
 StatusOr<sim::Scenario> MakeScenario() {
   const double td = FLAGS_td_ms * 1e-3;
@@ -88,7 +81,7 @@ int Main() {
   }
   const std::vector<TrackedFrame> frames = estimator_bench::TrackedFrames(*seq);
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
-  const double rss_after_sim = PeakRssMb();
+  const double rss_after_sim = io::PeakRssMb();
 
   EstimatorSensors sensors;
   sensors.focal_length_px = 0.5 * (seq->truth.cameras[0].params[0] + seq->truth.cameras[0].params[1]);
@@ -122,7 +115,7 @@ int Main() {
             << ',' << (o.T_w_b.p() - f.T_w_b_true.p()).norm() << ','
             << estimator_bench::RotationErrorDeg(o.T_w_b, f.T_w_b_true) << '\n';
         if (o.t_cam >= next_minute) {
-          rss_by_minute.push_back(PeakRssMb());
+          rss_by_minute.push_back(io::PeakRssMb());
           next_minute += 60.0;
         }
       });
@@ -163,7 +156,7 @@ int Main() {
       .Set("ate_m", estimator_bench::AlignedAte(run.frames))
       .Set("simulation_s", sim_s)
       .Set("peak_rss_mb_after_simulation", rss_after_sim)
-      .Set("peak_rss_mb", PeakRssMb())
+      .Set("peak_rss_mb", io::PeakRssMb())
       .Set("peak_rss_mb_by_minute", io::Json::Array(rss_by_minute));
   if (!run.frames.empty()) {
     const EstimatorFrameOutput& last = run.frames.back().output;

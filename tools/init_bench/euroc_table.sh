@@ -45,32 +45,4 @@ echo "vio_init_bench on $dataset" >&2
   --start_every_s "$start_every" --window_s "$window" --config "$config" --out "$out/bench" \
   > "$out/bench.log" 2>&1
 
-python3 - "$out/bench/summary.json" "$out/bench/runs.csv" <<'EOF'
-import csv, json, statistics, sys
-summary = json.load(open(sys.argv[1]))
-rows = list(csv.DictReader(open(sys.argv[2])))
-def fmt(v, f):
-    return "-" if v is None else f.format(v)
-def median(key, subset):
-    values = [float(r[key]) for r in subset if r["success"] == "1"]
-    return statistics.median(values) if values else None
-print("| shift ms | runs | success | time to init s | rot deg | trans cm | td ms | scale % | gravity deg | attempt ms (sfm+joint) |")
-print("|---|---|---|---|---|---|---|---|---|---|")
-groups = sorted(summary["per_shift_ms"].items(), key=lambda kv: float(kv[0])) + [("all", summary["overall"])]
-for key, s in groups:
-    subset = [r for r in rows if key == "all" or float(r["shift_ms"]) == float(key)]
-    ok = [r for r in subset if r["success"] == "1"]
-    attempt = "-" if not ok else "{:.0f} ({:.0f}+{:.0f})".format(
-        statistics.median([sum(float(r[k]) for k in ("sfm_ms", "gyro_ms", "joint_ms", "linear_ms", "refine_ms"))
-                           for r in ok]), median("sfm_ms", subset), median("joint_ms", subset))
-    trans = None if s["trans_err_m"] is None else 100.0 * s["trans_err_m"]
-    print("| {} | {} | {:.0f}% | {} | {} | {} | {} | {} | {} | {} |".format(
-        key, s["runs"], 100.0 * s["success_rate"], fmt(s["time_to_init_s_median"], "{:.1f}"),
-        fmt(s["rot_err_deg"], "{:.3f}"), fmt(trans, "{:.2f}"), fmt(s["td_err_ms"], "{:.2f}"),
-        fmt(s["scale_err_pct"], "{:.2f}"), fmt(s["gravity_err_deg"], "{:.3f}"), attempt))
-failures = {}
-for r in rows:
-    if r["success"] != "1":
-        failures[r["reason"]] = failures.get(r["reason"], 0) + 1
-print("failures by reason:", failures if failures else "none")
-EOF
+python3 tools/init_bench/bench_table.py "$out/bench/summary.json" "$out/bench/runs.csv"

@@ -6,6 +6,8 @@
 // <out>/runs.csv (one row per run) and <out>/summary.json (per shift and overall). Shifting the
 // camera stamps by +X ms changes the true td by -X ms (vio/core/time.h). Truth: the simulator's
 // truth.yaml when present, else the sequence's sensor.yaml (EuRoC is hardware-synchronized, td 0).
+// Bias errors compare the estimate with the groundtruth row nearest the newest keyframe's IMU time
+// (EuRoC-format groundtruth carries bg and ba; without them the columns are NaN / null).
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +22,7 @@
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
+#include <Eigen/Eigenvalues>
 #include <opencv2/imgcodecs.hpp>
 
 #include "vio/core/so3.h"
@@ -59,7 +62,16 @@ struct Row {
   double compute_ms = 0.0;
   double sfm_ms = 0, gyro_ms = 0, joint_ms = 0, linear_ms = 0, refine_ms = 0;
   double rot_err_deg = NAN, trans_err_m = NAN, td_err_ms = NAN, scale_err_pct = NAN, gravity_err_deg = NAN;
+  /// Bias errors at the hand-off keyframe (the newest); NaN when the groundtruth carries no biases.
+  double bg_err_rad_s = NAN, ba_err_m_s2 = NAN;
+  /// The initializer's own standard deviations at hand-off (largest axis; log only).
+  double rot_sigma_deg = NAN, td_sigma_ms = NAN, trans_sigma_m = NAN;
+  int keyframes = 0;
 };
+
+double LargestSigma(const Eigen::Matrix3d& covariance) {
+  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvalues().maxCoeff()));
+}
 
 // Groundtruth pose nearest to IMU time t (s).
 const vio::io::GroundTruthRecord* Nearest(const std::vector<vio::io::GroundTruthRecord>& gt, double t) {
@@ -147,10 +159,14 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   row.refine_ms = r.last_attempt_times.refine_ms;
   row.message = r.message;
   row.attempts = r.attempts;
+  row.keyframes = r.num_keyframes;
   row.reason = r.status == vio::InitStatus::kSucceeded ? "none" : vio::ToString(r.reason);
   if (r.status != vio::InitStatus::kSucceeded) return row;
   row.initialized = true;
   const vio::InitEstimate& e = *r.estimate;
+  row.rot_sigma_deg = LargestSigma(e.R_b_c_covariance) * 180.0 / M_PI;
+  row.td_sigma_ms = std::sqrt(std::max(0.0, e.td_variance)) * 1e3;
+  row.trans_sigma_m = LargestSigma(e.p_b_c_covariance);
   const double true_td = truth.td - shift_s;
   row.rot_err_deg = vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
   row.trans_err_m = (e.T_b_c.p() - truth.T_b_c.p()).norm();
@@ -163,6 +179,12 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
     const Eigen::Vector3d up_est = e.keyframes.front().T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d up_true = g0->q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
     row.gravity_err_deg = std::atan2(up_est.cross(up_true).norm(), up_est.dot(up_true)) * 180.0 / M_PI;
+  }
+  // The biases the backend starts from, against the truth at the newest keyframe (IMU time): the
+  // estimate is one value for the window, the truth drifts by its random walk meanwhile.
+  if (g1 != nullptr && g1->has_velocity_and_biases) {
+    row.bg_err_rad_s = (e.bg - g1->bg).norm();
+    row.ba_err_m_s2 = (e.ba - g1->ba).norm();
   }
   row.success = row.data_s <= FLAGS_window_s && row.rot_err_deg < FLAGS_max_rot_err_deg &&
                 row.trans_err_m < FLAGS_max_trans_err_m && row.td_err_ms < FLAGS_max_td_err_ms &&
@@ -177,7 +199,7 @@ double FiniteMedian(std::vector<double> v) {
 }
 
 vio::io::Json Summary(const std::vector<const Row*>& rows) {
-  std::vector<double> t, rot, trans, td, scale, grav;
+  std::vector<double> t, rot, trans, td, scale, grav, bg, ba;
   int ok = 0;
   for (const Row* r : rows) {
     ok += r->success ? 1 : 0;
@@ -188,6 +210,8 @@ vio::io::Json Summary(const std::vector<const Row*>& rows) {
     td.push_back(r->td_err_ms);
     scale.push_back(r->scale_err_pct);
     grav.push_back(r->gravity_err_deg);
+    bg.push_back(r->bg_err_rad_s);
+    ba.push_back(r->ba_err_m_s2);
   }
   vio::io::Json summary = vio::io::Json::Object();
   summary.Set("runs", rows.size())
@@ -197,7 +221,9 @@ vio::io::Json Summary(const std::vector<const Row*>& rows) {
       .Set("trans_err_m", FiniteMedian(trans))
       .Set("td_err_ms", FiniteMedian(td))
       .Set("scale_err_pct", FiniteMedian(scale))
-      .Set("gravity_err_deg", FiniteMedian(grav));
+      .Set("gravity_err_deg", FiniteMedian(grav))
+      .Set("bg_err_rad_s", FiniteMedian(bg))
+      .Set("ba_err_m_s2", FiniteMedian(ba));
   return summary;
 }
 
@@ -260,14 +286,17 @@ int main(int argc, char** argv) {
   }
   std::ofstream csv(FLAGS_out + "/runs.csv");
   csv << "dataset,shift_ms,start_s,success,reason,data_s,compute_ms,sfm_ms,gyro_ms,joint_ms,linear_ms,refine_ms,"
-         "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg,attempts\n";
+         "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg,bg_err_rad_s,ba_err_m_s2,attempts,"
+         "keyframes,rot_sigma_deg,td_sigma_ms,trans_sigma_m\n";
   std::map<double, std::vector<const Row*>> by_shift;
   std::vector<const Row*> all;
   for (const Row& r : rows) {
     csv << r.dataset << ',' << r.shift_ms << ',' << r.start_s << ',' << (r.success ? 1 : 0) << ',' << r.reason << ','
         << r.data_s << ',' << r.compute_ms << ',' << r.sfm_ms << ',' << r.gyro_ms << ',' << r.joint_ms << ',' << r.linear_ms << ','
         << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms << ','
-        << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.attempts << '\n';
+        << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.bg_err_rad_s << ',' << r.ba_err_m_s2 << ','
+        << r.attempts << ',' << r.keyframes << ',' << r.rot_sigma_deg << ',' << r.td_sigma_ms << ','
+        << r.trans_sigma_m << '\n';
     by_shift[r.shift_ms].push_back(&r);
     all.push_back(&r);
   }

@@ -11,7 +11,9 @@
 //   trajectory_aligned.tum           the same, SE(3)-aligned to the groundtruth (when present)
 //   calibration.csv                  t, td_ms, q_b_c (xyzw), p_b_c per tracked frame
 //   timing.csv                       per frame: stage and wall-clock ms of each stage
-//   summary.json                     init time, resets, final calibration, speed, and with
+//   summary.json                     init time, resets, final calibration, speed (x real time of the
+//                                    whole run, and of the pipeline alone without image decoding),
+//                                    peak memory (also after each minute of data), and with
 //                                    groundtruth ATE/RPE and calibration errors
 // Truth for the calibration errors: the simulator's truth.yaml (time shifts by vio_timeshift
 // followed) when present, else cam0/sensor.yaml; --time_shift_ms moves its td by -X ms.
@@ -43,6 +45,7 @@
 #include "vio/io/euroc.h"
 #include "vio/io/json.h"
 #include "vio/io/options_pipeline.h"
+#include "vio/io/process.h"
 #include "vio/io/trajectory.h"
 #include "vio/sim/output.h"
 
@@ -147,6 +150,9 @@ class RunRecorder {
     if (o.stage == vio::PipelineStage::kReset) in_segment_ = false;
     ++frames_since_progress_;
     if (o.t_cam >= next_progress_t_) LogProgress(o);
+    while (o.t_cam - *first_t_ >= 60.0 * (peak_rss_mb_by_minute_.size() + 1)) {
+      peak_rss_mb_by_minute_.push_back(vio::io::PeakRssMb());
+    }
   }
 
   const std::vector<FrameRow>& rows() const { return rows_; }
@@ -157,6 +163,8 @@ class RunRecorder {
   std::optional<double> init_wall_s() const { return init_wall_s_; }
   const std::string& last_init_reason() const { return last_init_reason_; }
   const std::string& last_init_message() const { return last_init_message_; }
+  /// Peak RSS (MiB) when each whole minute of camera data had been processed.
+  const std::vector<double>& peak_rss_mb_by_minute() const { return peak_rss_mb_by_minute_; }
   /// Frames spent initializing, by the initializer's reason after each ("none": no attempt failed).
   const std::map<std::string, int>& init_reason_frames() const { return init_reason_frames_; }
 
@@ -191,13 +199,16 @@ class RunRecorder {
     const double data_s = o.t_cam - *first_t_;
     std::string state = vio::ToString(o.stage);
     if (o.stage == vio::PipelineStage::kInitializing) state += " (" + vio::ToString(o.init_status) + ")";
-    char line[256];
+    const double rss = vio::io::PeakRssMb();
+    char line[320];
     if (o.estimate) {
-      std::snprintf(line, sizeof(line), "t = %7.2f s  %-12s td = %7.2f ms  features %3d  %6.1f fps  x%.1f real time",
-                    data_s, state.c_str(), o.estimate->td * 1e3, o.num_features, fps, data_s / std::max(1e-9, wall));
+      std::snprintf(line, sizeof(line),
+                    "t = %7.2f s  %-12s td = %7.2f ms  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB",
+                    data_s, state.c_str(), o.estimate->td * 1e3, o.num_features, fps, data_s / std::max(1e-9, wall),
+                    rss);
     } else {
-      std::snprintf(line, sizeof(line), "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time", data_s,
-                    state.c_str(), o.message.c_str(), o.num_features, fps, data_s / std::max(1e-9, wall));
+      std::snprintf(line, sizeof(line), "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB",
+                    data_s, state.c_str(), o.message.c_str(), o.num_features, fps, data_s / std::max(1e-9, wall), rss);
     }
     LOG(INFO) << line;
     next_progress_t_ = o.t_cam + FLAGS_progress_every_s;
@@ -217,6 +228,7 @@ class RunRecorder {
   std::string last_init_reason_ = "none";
   std::string last_init_message_;
   std::map<std::string, int> init_reason_frames_;
+  std::vector<double> peak_rss_mb_by_minute_;
   double next_progress_t_ = -1e300;
   int frames_since_progress_ = 0;
   double last_progress_wall_ = 0.0;
@@ -345,6 +357,8 @@ Status Run() {
   const Clock::time_point start = Clock::now();
   RunRecorder recorder(origin_ns, start);
   int images_unreadable = 0;
+  int images_read = 0;
+  double image_read_s = 0.0;  // decoding files is the dataset's cost, not the pipeline's
   int frames_refused = 0;
   int imu_refused = 0;
   vio::io::EurocDataset::Stream stream = dataset->MakeStream();
@@ -360,7 +374,10 @@ Status Run() {
       const auto& record = std::get<vio::io::ImageRecord>(*m);
       const double t_cam = seconds(record.t_ns) + shift_s;
       if (FLAGS_max_seconds > 0.0 && t_cam - first_image_t > FLAGS_max_seconds) break;
+      const Clock::time_point read_start = Clock::now();
       const cv::Mat image = cv::imread(record.path, cv::IMREAD_GRAYSCALE);
+      image_read_s += WallSeconds(read_start);
+      ++images_read;
       if (image.empty()) {
         ++images_unreadable;
         LOG(WARNING) << record.path << ": cannot read the image; skipped";
@@ -410,8 +427,19 @@ Status Run() {
     for (const auto& [reason, frames] : recorder.init_reason_frames()) reasons.Set(reason, frames);
     init.Set("frames_by_reason", std::move(reasons));
   }
+  double pipeline_s = 0.0;
+  for (const FrameRow& r : recorder.rows()) pipeline_s += r.output.times.total_ms * 1e-3;
   vio::io::Json speed = StageTimes(recorder.rows());
-  speed.Set("data_s", data_s).Set("wall_s", wall_s).Set("x_real_time", wall_s > 0.0 ? data_s / wall_s : NAN);
+  speed.Set("data_s", data_s)
+      .Set("wall_s", wall_s)
+      .Set("x_real_time", wall_s > 0.0 ? data_s / wall_s : NAN)
+      .Set("image_read_ms_mean", images_read > 0 ? 1e3 * image_read_s / images_read : NAN)
+      .Set("pipeline_s", pipeline_s)
+      .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
+
+  vio::io::Json memory = vio::io::Json::Object();
+  memory.Set("peak_rss_mb", vio::io::PeakRssMb())
+      .Set("peak_rss_mb_by_data_minute", vio::io::Json::Array(recorder.peak_rss_mb_by_minute()));
 
   vio::io::Json summary = vio::io::Json::Object();
   summary.Set("dataset", FLAGS_dataset)
@@ -430,6 +458,7 @@ Status Run() {
       .Set("initializer_restarts", stats.initializer_restarts)
       .Set("segments", static_cast<int>(segments.size()))
       .Set("speed", std::move(speed))
+      .Set("memory", std::move(memory))
       .Set("truth", TruthJson(*truth));
 
   // Calibration: the newest estimate, i.e. the end of the last segment.

@@ -26,10 +26,20 @@ Eigen::Vector3d Vee(const Eigen::Matrix3d& m) {
 namespace so3 {
 namespace {
 
-// I + a Hat(phi) + b Hat(phi)^2, the shape shared by Exp and the Jacobians.
+// I + a Hat(phi) + b Hat(phi)^2, the shape shared by Exp and the Jacobians, written with
+// Hat(phi)^2 = phi phi^T - |phi|^2 I so that no 3x3 product is needed (these sit in hot factors).
 Eigen::Matrix3d IdentityPlusHatSeries(const Eigen::Vector3d& phi, double a, double b) {
-  const Eigen::Matrix3d phi_hat = Hat(phi);
-  return Eigen::Matrix3d::Identity() + a * phi_hat + b * phi_hat * phi_hat;
+  const double diagonal = 1.0 - b * phi.squaredNorm();
+  const Eigen::Vector3d a_phi = a * phi;
+  Eigen::Matrix3d m = (b * phi) * phi.transpose();
+  m.diagonal().array() += diagonal;
+  m(0, 1) -= a_phi.z();
+  m(0, 2) += a_phi.y();
+  m(1, 0) += a_phi.z();
+  m(1, 2) -= a_phi.x();
+  m(2, 0) -= a_phi.y();
+  m(2, 1) += a_phi.x();
+  return m;
 }
 
 }  // namespace

@@ -7,17 +7,23 @@
 # For every trajectory in SEQUENCES ("name:start_s", seconds skipped after the groundtruth's first
 # pose to leave out a static start), renders it with configs/sim/euroc_room.yaml (true td = 0; to
 # the end of the groundtruth, or DURATION_S seconds when > 0; kept when already rendered). Then runs
-# vio_run on it for every camera-stamp shift in SHIFTS_MS, once with CONFIG and once with a derived
-# config (written into OUT_DIR) in which the time offset is not estimated: the initializer's
-# td_mode is fixed and the estimator's estimate_td is false, so td stays at its initial value 0
-# and a shifted run keeps a wrong td. At most JOBS vio_run run at once. Collects every run's
+# vio_run on it for every camera-stamp shift in SHIFTS_MS and every td mode in MODES:
+#   estimate  CONFIG as it is;
+#   fixed     a derived config (written into OUT_DIR) in which the time offset is not estimated: the
+#             initializer's td_mode is fixed and the estimator's estimate_td is false, so td stays at
+#             its initial value 0 and a shifted run keeps a wrong td;
+#   forced    as fixed, and the initializer's plausibility gates (translation and scale sigma,
+#             accelerometer-bias magnitude) are opened so that it hands over what it finds, as a
+#             system without temporal calibration would; this shows what the wrong td costs the
+#             estimator rather than only that the initializer refuses it.
+# At most JOBS vio_run run at once. Collects every run's
 # summary.json into OUT_DIR/sweep.csv and prints a markdown table plus ATE(+-100 ms) / ATE(0).
 #
 # MH_01_easy's groundtruth starts with hand-held shaking (0-19 s), then rests until ~43 s where the
 # flight begins; the default starts it there. V1_01_easy rests for its first ~4.5 s.
 #
 # Environment (defaults in brackets): SEQUENCES [V1_01_easy:4 MH_01_easy:43], DURATION_S [0 = whole
-# sequence], SHIFTS_MS [0 50 -50 100 -100], MODES [estimate fixed], JOBS [2],
+# sequence], SHIFTS_MS [0 50 -50 100 -100], MODES [estimate fixed forced], JOBS [2],
 # CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary.json exists, e.g. to
 # redo only the table]. Columns: td_within_1ms_after_init_s counts from the first tracked state of the
 # last segment; td_within_1ms_after_data_start_s adds the init time (runs without resets only).
@@ -28,7 +34,7 @@ out=${2:-out/sweep}
 sequences=${SEQUENCES:-V1_01_easy:4 MH_01_easy:43}
 duration=${DURATION_S:-0}
 shifts=${SHIFTS_MS:-0 50 -50 100 -100}
-modes=${MODES:-estimate fixed}
+modes=${MODES:-estimate fixed forced}
 jobs=${JOBS:-2}
 config=${CONFIG:-configs/euroc_mono.yaml}
 keep_runs=${KEEP_RUNS:-0}
@@ -41,6 +47,14 @@ fixed_config="$out/config_td_fixed.yaml"
 sed -e 's/^\(  td_mode: *\)estimate\b/\1fixed/' -e 's/^\(    estimate_td: *\)true\b/\1false/' "$config" > "$fixed_config"
 if ! grep -q '^  td_mode: *fixed' "$fixed_config" || ! grep -q '^    estimate_td: *false' "$fixed_config"; then
   echo "cannot derive the fixed-td config from $config (keys initializer.td_mode / backend.estimator.estimate_td)" >&2
+  exit 1
+fi
+forced_config="$out/config_td_fixed_forced.yaml"
+sed -e '/^initializer:/,/^[a-z]/{s/^\(    max_translation_sigma_m: *\)[0-9.e-]*/\11.0/;s/^\(    max_scale_relative_sigma: *\)[0-9.e-]*/\11.0/;s/^\(    max_accel_bias: *\)[0-9.e-]*/\110.0/}' \
+  "$fixed_config" > "$forced_config"
+if ! grep -q '^    max_translation_sigma_m: *1.0' "$forced_config" || ! grep -q '^    max_scale_relative_sigma: *1.0' "$forced_config" ||
+   ! grep -q '^    max_accel_bias: *10.0' "$forced_config"; then
+  echo "cannot derive the forced config from $config (initializer.inertial gates)" >&2
   exit 1
 fi
 
@@ -68,7 +82,8 @@ run_one() {
   case $mode in
     estimate) ;;
     fixed) cfg=$fixed_config ;;
-    *) echo "unknown td mode '$mode' (estimate | fixed)" >&2; return 1 ;;
+    forced) cfg=$forced_config ;;
+    *) echo "unknown td mode '$mode' (estimate | fixed | forced)" >&2; return 1 ;;
   esac
   if [[ $keep_runs == 1 && -f "$dir/summary.json" ]]; then return 0; fi
   render "$name" "$start" || return 1
@@ -82,7 +97,7 @@ run_one() {
   fi
 }
 export -f render run_one
-export out build duration config fixed_config keep_runs groundtruth
+export out build duration config fixed_config forced_config keep_runs groundtruth
 
 # Job list: sequence-major so the first sequence finishes first.
 for entry in $sequences; do

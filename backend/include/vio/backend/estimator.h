@@ -11,7 +11,12 @@
 // Every new frame enters the window as the newest state (predicted by the IMU), new landmarks are
 // triangulated (multi-view DLT, minimum ray angle and depth checks), and the window_size + 1
 // states are optimized (Ceres, DENSE_SCHUR with the inverse depths eliminated first, robust loss,
-// bounded iterations and time). Observations above the outlier threshold and landmarks at
+// bounded iterations and time). The optimization holds the oldest state's position and yaw about
+// gravity: nothing in the window (IMU, images, the prior, which keeps no information along them)
+// observes these 4 directions, and left free every solve moves the whole window along them by an
+// amount only the solver's damping decides, which accumulates into yaw and position drift (on
+// rendered EuRoC V1_01 motion the heading error tracked the summed moves of the oldest state with
+// correlation 0.99). Observations above the outlier threshold and landmarks at
 // implausible depths are then removed. Then, if the window is full:
 //   * the second-newest frame is a keyframe (enough parallax against the third-newest, or too few
 //     common features): the oldest keyframe is marginalized into a linear prior (Schur complement,

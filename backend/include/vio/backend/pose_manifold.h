@@ -33,6 +33,9 @@ class PoseManifold final : public ceres::Manifold {
   /// J_ambient = J_tangent * AmbientJacobian(x), and J_ambient * PlusJacobian(x) == J_tangent.
   /// This is MinusJacobian(x) as a fixed-size matrix.
   static PoseAmbientJacobian AmbientJacobian(const double* x);
+  /// The rotation block of AmbientJacobian(x) (3x4, d dtheta / d q in x, y, z, w columns); its other
+  /// blocks are [I 0; 0 .], so hot factors apply it block-wise instead of multiplying by zeros.
+  static Eigen::Matrix<double, 3, 4> RotationAmbientJacobian(const double* x);
 
   /// Derivative of Minus(y, x0) with respect to the ambient y at any y (6x7): used by linear priors
   /// whose residual is differentiated away from their linearization point x0.

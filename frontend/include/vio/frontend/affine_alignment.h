@@ -37,22 +37,23 @@ class AffineTemplate {
   int half_size() const { return half_size_; }
   int stride() const { return stride_; }
   double std_dev() const { return std_; }
-  const std::vector<float>& values() const { return values_; }
-  const std::vector<float>& steepest_descent() const { return steepest_; }
+  /// Zero-mean patch (grey levels), samples in row-major order.
+  const Eigen::VectorXf& values() const { return values_; }
+  /// Steepest-descent images: row c holds d(image)/d(param c) at every sample, in the order of
+  /// values(). Rows, not per-sample groups, so that the alignment's sums are contiguous dot products.
+  const Eigen::Matrix<float, 6, Eigen::Dynamic, Eigen::RowMajor>& steepest_descent() const { return steepest_; }
   const Eigen::Matrix<double, 6, 6>& hessian_inverse() const { return hessian_inv_; }
-  /// Sum over the patch of the steepest-descent values, and of their products with values().
-  const Eigen::Matrix<double, 6, 1>& steepest_descent_sum() const { return sd_sum_; }
+  /// steepest_descent() * values(), summed in double.
   const Eigen::Matrix<double, 6, 1>& steepest_descent_dot() const { return sd_dot_; }
 
  private:
   bool valid_ = false;
   int half_size_ = 0;
   int stride_ = 1;
-  double std_ = 0.0;                  ///< Standard deviation of the patch (grey levels).
-  std::vector<float> values_;         ///< Zero-mean patch, row-major.
-  std::vector<float> steepest_;       ///< Six steepest-descent values per patch pixel.
+  double std_ = 0.0;  ///< Standard deviation of the patch (grey levels).
+  Eigen::VectorXf values_;
+  Eigen::Matrix<float, 6, Eigen::Dynamic, Eigen::RowMajor> steepest_;
   Eigen::Matrix<double, 6, 6> hessian_inv_ = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> sd_sum_ = Eigen::Matrix<double, 6, 1>::Zero();
   Eigen::Matrix<double, 6, 1> sd_dot_ = Eigen::Matrix<double, 6, 1>::Zero();
 };
 

@@ -26,6 +26,7 @@
 #include "vio/core/camera.h"
 #include "vio/core/status.h"
 #include "vio/frontend/affine_alignment.h"
+#include "vio/frontend/corner_response.h"
 #include "vio/frontend/options.h"
 
 namespace vio {
@@ -161,6 +162,7 @@ class FeatureTracker {
   double cell_width_ = 1.0;
   double cell_height_ = 1.0;
   cv::Mat occupancy_;
+  MinEigenCornerResponse corner_response_;
   cv::Mat response_;
   struct Candidate {
     float response;

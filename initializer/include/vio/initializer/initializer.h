@@ -5,7 +5,8 @@
 // coordinates, e.g. FeatureTracker output or simulated observations) in any interleaving; each
 // call updates result(). The initializer is synchronous and single-threaded; it never blocks.
 //
-//   static start  -> while IMU variance and image parallax are both low: status
+//   static start  -> while IMU variance and image motion (MeasureImageMotion: the fitted motion
+//                    field, feature noise removed) are both low over a window: status
 //                    kStaticWaitingForMotion; the gyro bias and gravity direction are averaged and
 //                    become priors once motion starts.
 //   keyframes     -> a frame enters the window when it has enough parallax (or too few tracks,

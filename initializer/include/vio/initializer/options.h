@@ -154,7 +154,9 @@ struct StaticStartOptions {
   /// (rad/s, m/s^2); loose enough for rotor vibration.
   double max_gyro_std = 0.05;
   double max_accel_std = 0.8;
-  /// Mean feature displacement over the window below which the images are still (pixels).
+  /// Image motion over the window below which the images are still (pixels): the RMS displacement
+  /// of the motion field fitted to the common features, less what feature noise explains
+  /// (MeasureImageMotion, vio/initializer/image_motion.h), so pixel noise does not count as motion.
   double max_parallax_px = 1.5;
   /// Standard deviation (rad/s) of the static gyro-bias estimate used as a prior in stage 1;
   /// it covers bias drift between the static period and the motion.
