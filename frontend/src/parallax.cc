@@ -8,24 +8,13 @@ ParallaxResult ComputeParallax(const TrackedFrame& older, const TrackedFrame& ne
       R_older_newer ? R_older_newer->conjugate().toRotationMatrix() : Eigen::Matrix3d::Identity();
   ParallaxResult result;
   double sum = 0.0;
-  // Both feature lists are ordered by id: a merge finds the common ones in linear time.
-  auto a = older.features.begin();
-  auto b = newer.features.begin();
-  while (a != older.features.end() && b != newer.features.end()) {
-    if (a->id < b->id) {
-      ++a;
-    } else if (b->id < a->id) {
-      ++b;
-    } else {
-      const Eigen::Vector3d bearing = R_newer_older * a->normalized.homogeneous();
-      if (bearing.z() > 0.0) {
-        sum += (bearing.hnormalized() - b->normalized).norm();
-        ++result.num_common;
-      }
-      ++a;
-      ++b;
+  ForEachCommonFeature(older, newer, [&](const FeatureObservation& a, const FeatureObservation& b) {
+    const Eigen::Vector3d bearing = R_newer_older * a.normalized.homogeneous();
+    if (bearing.z() > 0.0) {
+      sum += (bearing.hnormalized() - b.normalized).norm();
+      ++result.num_common;
     }
-  }
+  });
   if (result.num_common > 0) result.mean_normalized = sum / result.num_common;
   return result;
 }

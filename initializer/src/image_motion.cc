@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+
+#include "vio/core/stats.h"
+#include "vio/frontend/parallax.h"
 
 namespace vio {
 namespace {
@@ -27,26 +29,19 @@ Eigen::Matrix<double, 2, kNumParameters> FieldRows(const Eigen::Vector2d& p) {
   return rows;
 }
 
-double RobustSigma(std::vector<double> norms) {
-  if (norms.empty()) return 0.0;
-  std::nth_element(norms.begin(), norms.begin() + norms.size() / 2, norms.end());
-  return norms[norms.size() / 2] / kMedianNormPerSigma;
+double RobustSigma(const std::vector<double>& norms) {
+  return norms.empty() ? 0.0 : Median(norms) / kMedianNormPerSigma;
 }
 
 }  // namespace
 
 ImageMotion MeasureImageMotion(const TrackedFrame& older, const TrackedFrame& newer) {
   ImageMotion out;
-  std::unordered_map<FeatureId, const FeatureObservation*> by_id;
-  by_id.reserve(older.features.size());
-  for (const FeatureObservation& f : older.features) by_id.emplace(f.id, &f);
   std::vector<Eigen::Vector2d> points, flows;
-  for (const FeatureObservation& f : newer.features) {
-    const auto it = by_id.find(f.id);
-    if (it == by_id.end()) continue;
-    points.push_back(it->second->normalized);
-    flows.push_back(f.normalized - it->second->normalized);
-  }
+  ForEachCommonFeature(older, newer, [&](const FeatureObservation& a, const FeatureObservation& b) {
+    points.push_back(a.normalized);
+    flows.push_back(b.normalized - a.normalized);
+  });
   const int n = static_cast<int>(points.size());
   out.num_common = n;
   if (n < kNumParameters) return out;
