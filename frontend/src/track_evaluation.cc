@@ -5,6 +5,7 @@
 
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
+#include "vio/frontend/parallax.h"
 
 namespace vio {
 namespace {
@@ -44,24 +45,14 @@ void AccumulateTrackGeometryErrors(const TrackedFrame& a, const TrackedFrame& b,
   const double fx = camera.params()[0];
   const double fy = camera.params()[1];
   errors->baseline_m.push_back(T_a_b.p().norm());
-  auto ia = a.features.begin();
-  auto ib = b.features.begin();
-  while (ia != a.features.end() && ib != b.features.end()) {
-    if (ia->id < ib->id) {
-      ++ia;
-    } else if (ib->id < ia->id) {
-      ++ib;
-    } else {
-      if (auto e = EpipolarDistancePx(ia->normalized, ib->normalized, T_a_b, fx, fy)) {
-        errors->epipolar_px.push_back(*e);
-      }
-      if (auto r = RotationOnlyErrorPx(ia->normalized, ib->normalized, T_a_b.q(), fx, fy)) {
-        errors->rotation_only_px.push_back(*r);
-      }
-      ++ia;
-      ++ib;
+  ForEachCommonFeature(a, b, [&](const FeatureObservation& fa, const FeatureObservation& fb) {
+    if (auto e = EpipolarDistancePx(fa.normalized, fb.normalized, T_a_b, fx, fy)) {
+      errors->epipolar_px.push_back(*e);
     }
-  }
+    if (auto r = RotationOnlyErrorPx(fa.normalized, fb.normalized, T_a_b.q(), fx, fy)) {
+      errors->rotation_only_px.push_back(*r);
+    }
+  });
 }
 
 void TrackSequenceStats::Add(const TrackedFrame& frame, const std::optional<Pose>& T_w_c) {
