@@ -42,8 +42,8 @@ if ev and "ate_rmse_m" in ev:
 err, truth, final = s["calibration_error"], s["truth"], s["final"]
 print("time offset:  %.3f ms (truth %.3f ms, error %+.3f ms)" % (final["td_ms"], truth["td_ms"], err["td_ms"]))
 print("extrinsic:    rotation error %.3f deg, translation error %.4f m" % (err["rotation_deg"], err["translation_m"]))
-print("speed:        %.2fx real time (pipeline alone %.2fx, image decoding %.1f ms per frame), %.1f ms per frame median (p99 %.1f ms)"
-      % (speed["x_real_time"], speed["x_real_time_pipeline"], speed["image_read_ms_mean"],
+print("speed:        %.2fx real time (pipeline alone %.2fx; images decoded %d ahead on a second thread, waited %.1f ms per frame), %.1f ms per frame median (p99 %.1f ms)"
+      % (speed["x_real_time"], speed["x_real_time_pipeline"], speed["prefetch_images"], speed["image_read_ms_mean"],
          speed["frame_total_ms_median"], speed["frame_total_ms_p99"]))
 PY
 echo

@@ -14,14 +14,27 @@
 #include <ceres/problem.h>
 
 #include "estimator_types.h"
+#include "reprojection_transfer.h"
 #include "vio/backend/estimator.h"
 #include "vio/backend/linear_prior.h"
 #include "vio/backend/pose_manifold.h"
 
 namespace vio {
+namespace estimator_internal {
+
+/// A state's constant body rates for the imu-interpolation factors and, during a solve, its
+/// capture pose shared by them (refreshed before each evaluation by the solve's callback).
+struct StateCapture {
+  const FrameState* frame = nullptr;
+  InterpolatedObservation rates;  ///< uv unused
+  backend_internal::CapturePoseCache cache;
+};
+
+}  // namespace estimator_internal
 
 struct SlidingWindowEstimator::Impl {
   using FrameState = estimator_internal::FrameState;
+  using StateCapture = estimator_internal::StateCapture;
   using Landmark = estimator_internal::Landmark;
 
   Impl(const BackendOptions& options, const EstimatorSensors& sensors);
@@ -57,11 +70,13 @@ struct SlidingWindowEstimator::Impl {
   void AddPriors(ceres::Problem* problem) const;
   /// IMU factor into state k (k >= 1).
   void AddImuFactor(ceres::Problem* problem, size_t k) const;
-  /// One reprojection factor per non-host observation.
-  void AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark);
+  /// One reprojection factor per non-host observation; with `captures` (one per state, must
+  /// outlive the problem) the factors share the states' capture poses.
+  void AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark,
+                          const std::vector<StateCapture>* captures = nullptr);
   ceres::CostFunction* MakeReprojectionFactor(const estimator_internal::Observation& host,
-                                              const estimator_internal::Observation& target,
-                                              double sqrt_information) const;
+                                              const estimator_internal::Observation& target, double sqrt_information,
+                                              const std::vector<StateCapture>* captures = nullptr) const;
   struct SolveReport {
     bool usable = false;
     std::string message;

@@ -1,11 +1,14 @@
 // The Ceres problem of one window: built afresh for every solve (the factors' constant rates and
-// information follow the current estimate), solved with landmarks eliminated first.
+// information follow the current estimate), solved with landmarks eliminated first. The states'
+// capture poses (an Exp and a rotation matrix each) are computed once per evaluation point by an
+// evaluation callback and shared by all the reprojection factors of a state.
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <ctime>
 
+#include <ceres/evaluation_callback.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/solver.h>
 
@@ -19,6 +22,7 @@ namespace vio {
 
 using estimator_internal::Landmark;
 using estimator_internal::Observation;
+using estimator_internal::StateCapture;
 
 ceres::Problem::Options SlidingWindowEstimator::Impl::ProblemOptions() const {
   ceres::Problem::Options o;
@@ -70,31 +74,82 @@ void SlidingWindowEstimator::Impl::AddImuFactor(ceres::Problem* problem, size_t 
                             j.pose.data(), j.speed_bias.data());
 }
 
-ceres::CostFunction* SlidingWindowEstimator::Impl::MakeReprojectionFactor(const Observation& host,
-                                                                          const Observation& target,
-                                                                          double sqrt_information) const {
+namespace {
+
+// The imu-interpolation factor's constants of a state, taken from its current estimate.
+InterpolatedObservation StateRates(const estimator_internal::FrameState& f) {
+  InterpolatedObservation rates;
+  rates.angular_rate_b = f.gyro - f.bg();
+  rates.velocity_b = f.T_w_b().q().conjugate() * f.v_w_b();
+  rates.td_ref = f.td_ref;
+  return rates;
+}
+
+// Every state's rates, with its capture pose at the current estimate.
+std::vector<StateCapture> CapturesAt(const std::deque<std::unique_ptr<estimator_internal::FrameState>>& frames,
+                                     double td) {
+  std::vector<StateCapture> captures(frames.size());
+  for (size_t k = 0; k < frames.size(); ++k) {
+    captures[k].frame = frames[k].get();
+    captures[k].rates = StateRates(*frames[k]);
+    captures[k].cache.Update(frames[k]->pose.data(), backend_internal::MotionOf(captures[k].rates, td));
+  }
+  return captures;
+}
+
+// Refreshes the states' capture poses at every evaluation point of a solve: Ceres has written the
+// point into the parameter blocks (the frames' poses and td) before calling it.
+class StateCaptureUpdate final : public ceres::EvaluationCallback {
+ public:
+  StateCaptureUpdate(std::vector<estimator_internal::StateCapture>* captures, const double* td)
+      : captures_(captures), td_(td) {}
+  void PrepareForEvaluation(bool /*evaluate_jacobians*/, bool /*new_evaluation_point*/) override {
+    for (auto& c : *captures_) {
+      c.cache.Update(c.frame->pose.data(), backend_internal::MotionOf(c.rates, *td_));
+    }
+  }
+
+ private:
+  std::vector<estimator_internal::StateCapture>* captures_;
+  const double* td_;
+};
+
+}  // namespace
+
+ceres::CostFunction* SlidingWindowEstimator::Impl::MakeReprojectionFactor(
+    const Observation& host, const Observation& target, double sqrt_information,
+    const std::vector<StateCapture>* captures) const {
   if (opts().reprojection_model == ReprojectionModel::kFeatureVelocity) {
     return new ReprojectionFactorFeatureVelocity(VelocityObservation{host.uv, host.velocity, host.frame->td_ref},
                                                  VelocityObservation{target.uv, target.velocity, target.frame->td_ref},
                                                  sqrt_information);
   }
-  auto interpolated = [](const Observation& o) {
-    InterpolatedObservation io;
+  auto capture_of = [captures](const Observation& o) -> const StateCapture* {
+    if (captures == nullptr) return nullptr;
+    for (const StateCapture& c : *captures) {
+      if (c.frame == o.frame) return &c;
+    }
+    return nullptr;
+  };
+  const StateCapture* host_capture = capture_of(host);
+  const StateCapture* target_capture = capture_of(target);
+  auto interpolated = [](const Observation& o, const StateCapture* capture) {
+    InterpolatedObservation io = capture != nullptr ? capture->rates : StateRates(*o.frame);
     io.uv = o.uv;
-    io.angular_rate_b = o.frame->gyro - o.frame->bg();
-    io.velocity_b = o.frame->T_w_b().q().conjugate() * o.frame->v_w_b();
-    io.td_ref = o.frame->td_ref;
     return io;
   };
-  return new ReprojectionFactorImuInterp(interpolated(host), interpolated(target), sqrt_information);
+  return new ReprojectionFactorImuInterp(interpolated(host, host_capture), interpolated(target, target_capture),
+                                         sqrt_information, host_capture ? &host_capture->cache : nullptr,
+                                         target_capture ? &target_capture->cache : nullptr);
 }
 
-void SlidingWindowEstimator::Impl::AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark) {
+void SlidingWindowEstimator::Impl::AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark,
+                                                      const std::vector<StateCapture>* captures) {
   const double sqrt_information = sensors.focal_length_px / opts().pixel_sigma;
   const Observation& host = landmark->observations.front();
   for (size_t i = 1; i < landmark->observations.size(); ++i) {
     const Observation& target = landmark->observations[i];
-    problem->AddResidualBlock(MakeReprojectionFactor(host, target, sqrt_information), loss.get(),
+    problem->AddResidualBlock(MakeReprojectionFactor(host, target, sqrt_information, captures), loss.get(),
                               host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(),
                               &landmark->inverse_depth, &td);
   }
@@ -109,12 +164,18 @@ void SlidingWindowEstimator::Impl::ReintegrateIfNeeded() {
 }
 
 SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(const std::vector<Landmark*>& selected) {
-  ceres::Problem problem(ProblemOptions());
+  std::vector<StateCapture> captures = CapturesAt(frames, td);
+  StateCaptureUpdate capture_update(&captures, &td);
+  ceres::Problem::Options problem_options = ProblemOptions();
+  if (opts().reprojection_model == ReprojectionModel::kImuInterpolation) {
+    problem_options.evaluation_callback = &capture_update;
+  }
+  ceres::Problem problem(problem_options);
   AddStateBlocks(&problem);
   problem.SetManifold(frames.front()->pose.data(), &gauge_manifold);
   AddPriors(&problem);
   for (size_t k = 1; k < frames.size(); ++k) AddImuFactor(&problem, k);
-  for (Landmark* l : selected) AddLandmarkFactors(&problem, l);
+  for (Landmark* l : selected) AddLandmarkFactors(&problem, l, &captures);
 
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
   for (Landmark* l : selected) ordering->AddElementToGroup(&l->inverse_depth, 0);
@@ -160,6 +221,7 @@ int SlidingWindowEstimator::Impl::RemoveOutliers(const std::vector<Landmark*>& s
   const double threshold = opts().outlier_threshold_px;
   int removed = 0;
   std::vector<const FrameState*> bad_frames;
+  const std::vector<StateCapture> captures = CapturesAt(frames, td);
   for (Landmark* l : selected) {
     const double depth = 1.0 / l->inverse_depth;
     if (!(l->inverse_depth > 0.0) || depth < opts().min_depth_m || depth > opts().max_depth_m) {
@@ -171,7 +233,7 @@ int SlidingWindowEstimator::Impl::RemoveOutliers(const std::vector<Landmark*>& s
     const Observation& host = l->observations.front();
     for (size_t i = 1; i < l->observations.size(); ++i) {
       const Observation& target = l->observations[i];
-      std::unique_ptr<ceres::CostFunction> factor(MakeReprojectionFactor(host, target, sqrt_information));
+      std::unique_ptr<ceres::CostFunction> factor(MakeReprojectionFactor(host, target, sqrt_information, &captures));
       const double* parameters[] = {host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(),
                                     &l->inverse_depth, &td};
       Eigen::Vector2d r;

@@ -29,19 +29,22 @@ bool ReprojectionFactorFeatureVelocity::Evaluate(double const* const* parameters
   const Eigen::Vector3d bearing_host = ShiftedObservation(host_, td).homogeneous();
   // No body motion: the poses stay at their state instants and the observations move instead.
   const backend_internal::BodyMotion still;
-  const backend_internal::Transfer t = backend_internal::TransferPoint(
-      parameters[0], parameters[1], parameters[2], bearing_host / rho, still, still, jacobians != nullptr);
+  const backend_internal::CapturePose host = backend_internal::MoveToCapture(parameters[0], still);
+  const backend_internal::CapturePose target = backend_internal::MoveToCapture(parameters[1], still);
+  const backend_internal::Transfer t =
+      backend_internal::TransferPoint(host, target, parameters[2], bearing_host / rho);
   if (!(std::abs(t.p_c_target.z()) > kMinTargetDepth)) return false;
   const backend_internal::Projection proj = backend_internal::Project(t.p_c_target);
   Eigen::Map<Eigen::Vector2d>{residuals} = sqrt_information_ * (proj.uv - ShiftedObservation(target_, td));
   if (jacobians == nullptr) return true;
 
-  const Eigen::Matrix<double, 2, 3> d_point = sqrt_information_ * proj.d_point;
-  backend_internal::WriteGeometryJacobians(d_point, t, parameters, bearing_host, rho, jacobians);
+  const backend_internal::TransferJacobians d =
+      backend_internal::DifferentiateTransfer(sqrt_information_ * proj.d_point, t, still, still);
+  backend_internal::WriteGeometryJacobians(d, parameters, bearing_host, rho, jacobians);
   if (jacobians[4] != nullptr) {
     const Eigen::Vector3d d_bearing_dtd(-host_.velocity.x(), -host_.velocity.y(), 0.0);
     Eigen::Map<Eigen::Vector2d>{jacobians[4]} =
-        d_point * t.d_point_host * (d_bearing_dtd / rho) + sqrt_information_ * target_.velocity;
+        d.point_host * (d_bearing_dtd / rho) + sqrt_information_ * target_.velocity;
   }
   return true;
 }

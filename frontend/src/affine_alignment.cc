@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -16,17 +17,34 @@ constexpr double kMinHessianEigenPerPixel = 1.0;
 /// Patches flatter than this (grey-level standard deviation) are noise, not texture.
 constexpr double kMinPatchStd = 2.0;
 
-/// Bilinear interpolation; the caller guarantees 0 <= x < cols - 1 and 0 <= y < rows - 1.
-float Bilinear(const cv::Mat& image, double x, double y) {
-  const int x0 = static_cast<int>(x);
-  const int y0 = static_cast<int>(y);
-  const float ax = static_cast<float>(x - x0);
-  const float ay = static_cast<float>(y - y0);
-  const unsigned char* r0 = image.ptr<unsigned char>(y0) + x0;
-  const unsigned char* r1 = image.ptr<unsigned char>(y0 + 1) + x0;
-  const float top = r0[0] + ax * (r0[1] - r0[0]);
-  const float bottom = r1[0] + ax * (r1[1] - r1[0]);
-  return top + ay * (bottom - top);
+/// Independent partial sums of the double reductions below: compilers keep a floating-point sum in
+/// its written order, so one accumulator would serialize the loop on the adder's latency.
+constexpr int kPartialSums = 8;
+
+/// sum_i a[i] * b[i] in double.
+double DotInDouble(const float* a, const float* b, Eigen::Index n) {
+  double partial[kPartialSums] = {};
+  Eigen::Index i = 0;
+  for (; i + kPartialSums <= n; i += kPartialSums) {
+    for (int k = 0; k < kPartialSums; ++k) partial[k] += static_cast<double>(a[i + k]) * b[i + k];
+  }
+  for (; i < n; ++i) partial[0] += static_cast<double>(a[i]) * b[i];
+  double sum = 0.0;
+  for (const double p : partial) sum += p;
+  return sum;
+}
+
+/// sum_i a[i] in double.
+double SumInDouble(const float* a, Eigen::Index n) {
+  double partial[kPartialSums] = {};
+  Eigen::Index i = 0;
+  for (; i + kPartialSums <= n; i += kPartialSums) {
+    for (int k = 0; k < kPartialSums; ++k) partial[k] += a[i + k];
+  }
+  for (; i < n; ++i) partial[0] += a[i];
+  double sum = 0.0;
+  for (const double p : partial) sum += p;
+  return sum;
 }
 
 bool Interpolatable(const cv::Mat& image, const Eigen::Vector2d& p) {
@@ -44,18 +62,59 @@ bool WarpedPatchInside(const cv::Mat& image, const AffineWarp& warp, double half
   return true;
 }
 
+/// Samples per pass of SampleWarpedPatch (bounded stack buffers for any patch size).
+constexpr int kSampleChunk = 64;
+
 /// Samples the patch of `reference`'s layout (row-major, `radius` samples either side of the
 /// centre) through `warp` into `samples`. The caller checked that the warped patch is inside.
-void SampleWarpedPatch(const cv::Mat& image, const AffineWarp& warp, int radius, int stride,
-                       Eigen::VectorXf* samples) {
-  const double step_x = stride * warp.A(0, 0);
-  const double step_y = stride * warp.A(1, 0);
-  float* out = samples->data();
+/// Each run of samples goes through three passes so that the compiler vectorizes the arithmetic
+/// ones; only the pixel loads are scalar. Coordinates are single precision: below 4096 pixels they
+/// are exact to 2.5e-4 pixels, far below what the alignment resolves.
+void SampleWarpedPatch(const cv::Mat& image, const AffineWarp& warp, int radius, int stride, float* samples) {
+  const int side = 2 * radius + 1;
+  const float step_x = static_cast<float>(stride * warp.A(0, 0));
+  const float step_y = static_cast<float>(stride * warp.A(1, 0));
+  const unsigned char* data = image.data;
+  const size_t pitch = image.step[0];
+  // Rounding may put a sample on the last column or row; its right or lower neighbour then gets
+  // weight ~0 but must still be inside the image.
+  const int max_x0 = image.cols - 2;
+  const int max_y0 = image.rows - 2;
+  int x0[kSampleChunk], y0[kSampleChunk];
+  float ax[kSampleChunk], ay[kSampleChunk];
+  // Horizontal neighbour pairs (x0, x0 + 1) of the upper and lower row, copied two bytes at a time.
+  unsigned char upper[2 * kSampleChunk], lower[2 * kSampleChunk];
   for (int j = -radius; j <= radius; ++j) {
     const double v = j * stride;
-    double x = warp.centre.x() - radius * step_x + v * warp.A(0, 1);
-    double y = warp.centre.y() - radius * step_y + v * warp.A(1, 1);
-    for (int i = -radius; i <= radius; ++i, x += step_x, y += step_y) *out++ = Bilinear(image, x, y);
+    const double row_x = warp.centre.x() - radius * stride * warp.A(0, 0) + v * warp.A(0, 1);
+    const double row_y = warp.centre.y() - radius * stride * warp.A(1, 0) + v * warp.A(1, 1);
+    for (int begin = 0; begin < side; begin += kSampleChunk) {
+      const int count = std::min(kSampleChunk, side - begin);
+      float* out = samples + static_cast<size_t>(j + radius) * side + begin;
+      const float x_start = static_cast<float>(row_x + begin * static_cast<double>(step_x));
+      const float y_start = static_cast<float>(row_y + begin * static_cast<double>(step_y));
+      for (int i = 0; i < count; ++i) {
+        const float x = x_start + static_cast<float>(i) * step_x;
+        const float y = y_start + static_cast<float>(i) * step_y;
+        x0[i] = std::min(static_cast<int>(x), max_x0);
+        y0[i] = std::min(static_cast<int>(y), max_y0);
+        ax[i] = x - static_cast<float>(x0[i]);
+        ay[i] = y - static_cast<float>(y0[i]);
+      }
+      for (int i = 0; i < count; ++i) {
+        const unsigned char* r0 = data + static_cast<size_t>(y0[i]) * pitch + x0[i];
+        const unsigned char* r1 = r0 + pitch;
+        std::memcpy(upper + 2 * i, r0, 2);
+        std::memcpy(lower + 2 * i, r1, 2);
+      }
+      for (int i = 0; i < count; ++i) {
+        const float top =
+            static_cast<float>(upper[2 * i]) + ax[i] * static_cast<float>(upper[2 * i + 1] - upper[2 * i]);
+        const float bottom =
+            static_cast<float>(lower[2 * i]) + ax[i] * static_cast<float>(lower[2 * i + 1] - lower[2 * i]);
+        out[i] = top + ay[i] * (bottom - top);
+      }
+    }
   }
 }
 
@@ -71,39 +130,56 @@ bool AffineTemplate::Build(const cv::Mat& image, const Eigen::Vector2d& anchor_p
   // One extra pixel for the central-difference gradients.
   if (radius < 1 || !WarpedPatchInside(image, at_anchor, h + 1)) return false;
   // Every sample and its gradient neighbours lie on the unit grid through the anchor, so one
-  // interpolation per grid pixel serves them all.
+  // interpolation per grid pixel serves them all, with the same bilinear weights everywhere.
   const int dense_side = 2 * h + 3;
-  std::vector<float> dense(static_cast<size_t>(dense_side * dense_side));
+  std::vector<float> dense(static_cast<size_t>(dense_side) * dense_side);
   const double x_start = anchor_px.x() - (h + 1);
   const double y_start = anchor_px.y() - (h + 1);
+  const int x0 = static_cast<int>(x_start);
+  const int y0 = static_cast<int>(y_start);
+  const float ax = static_cast<float>(x_start - x0);
+  const float ay = static_cast<float>(y_start - y0);
   for (int yy = 0; yy < dense_side; ++yy) {
-    for (int xx = 0; xx < dense_side; ++xx) dense[yy * dense_side + xx] = Bilinear(image, x_start + xx, y_start + yy);
+    const unsigned char* __restrict r0 = image.ptr<unsigned char>(y0 + yy) + x0;
+    const unsigned char* __restrict r1 = image.ptr<unsigned char>(y0 + yy + 1) + x0;
+    float* __restrict out = &dense[static_cast<size_t>(yy) * dense_side];
+    for (int xx = 0; xx < dense_side; ++xx) {
+      const float top = static_cast<float>(r0[xx]) + ax * static_cast<float>(r0[xx + 1] - r0[xx]);
+      const float bottom = static_cast<float>(r1[xx]) + ax * static_cast<float>(r1[xx + 1] - r1[xx]);
+      out[xx] = top + ay * (bottom - top);
+    }
   }
-  const auto at = [&](int u, int v) { return static_cast<double>(dense[(v + h + 1) * dense_side + u + h + 1]); };
+  const auto at = [&](int u, int v) { return dense[(v + h + 1) * dense_side + u + h + 1]; };
 
   const int side = 2 * radius + 1;
   const Eigen::Index n = side * side;
   values_.resize(n);
-  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> sd(6, n);
+  steepest_.resize(6, n);
   Eigen::Index k = 0;
   for (int j = -radius; j <= radius; ++j) {
     for (int i = -radius; i <= radius; ++i, ++k) {
       const int u = i * stride;
       const int v = j * stride;
-      const double gx = 0.5 * (at(u + 1, v) - at(u - 1, v));
-      const double gy = 0.5 * (at(u, v + 1) - at(u, v - 1));
+      const float gx = 0.5f * (at(u + 1, v) - at(u - 1, v));
+      const float gy = 0.5f * (at(u, v + 1) - at(u, v - 1));
       // d(image point)/d(params) for W(u; p) = [(1+p0) u + p2 v + p4, p1 u + (1+p3) v + p5].
-      sd.col(k) << gx * u, gy * u, gx * v, gy * v, gx, gy;
-      values_[k] = static_cast<float>(at(u, v));
+      steepest_.col(k) << gx * u, gy * u, gx * v, gy * v, gx, gy;
+      values_[k] = at(u, v);
     }
   }
-  const double mean = values_.cast<double>().mean();
-  values_.array() -= static_cast<float>(mean);
-  std_ = std::sqrt(values_.cast<double>().squaredNorm() / n);
-  steepest_ = sd.cast<float>();
-  sd_dot_ = steepest_.cast<double>() * values_.cast<double>();
+  values_.array() -= static_cast<float>(SumInDouble(values_.data(), n) / n);
+  std_ = std::sqrt(DotInDouble(values_.data(), values_.data(), n) / n);
   if (std_ < kMinPatchStd) return false;
-  const Eigen::Matrix<double, 6, 6> hessian = sd * sd.transpose();
+  // Sums of products in double: 21 contiguous dot products (the Hessian is symmetric).
+  Eigen::Matrix<double, 6, 6> hessian;
+  for (int a = 0; a < 6; ++a) {
+    const float* sa = steepest_.row(a).data();
+    for (int b = 0; b <= a; ++b) {
+      hessian(a, b) = DotInDouble(sa, steepest_.row(b).data(), n);
+      hessian(b, a) = hessian(a, b);
+    }
+    sd_dot_[a] = DotInDouble(sa, values_.data(), n);
+  }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eigen(hessian, Eigen::EigenvaluesOnly);
   if (!(eigen.eigenvalues()[0] > kMinHessianEigenPerPixel * n)) return false;
   hessian_inv_ = hessian.inverse();
@@ -123,11 +199,11 @@ AffineAlignmentResult AlignAffine(const AffineTemplate& reference, const cv::Mat
   Eigen::VectorXf warped(n);
   for (int iteration = 0; iteration < options.max_iterations; ++iteration) {
     if (!WarpedPatchInside(image, *warp, h)) return result;
-    SampleWarpedPatch(image, *warp, radius, stride, &warped);
+    SampleWarpedPatch(image, *warp, radius, stride, warped.data());
     // With gain g and mean m of the warped samples w, the residual is e = g (w - m) - t, so
     // sum(s e) = g sum(s (w - m)) - sum(s t) and sum(e^2) = 2 n var(t) - 2 g sum((w - m) t)
     // (t has zero mean). Centring w first keeps these float sums free of cancellation.
-    const double mean = warped.cast<double>().mean();
+    const double mean = SumInDouble(warped.data(), n) / n;
     warped.array() -= static_cast<float>(mean);
     const double variance = static_cast<double>(warped.squaredNorm()) / n;
     if (!(variance > 0.0)) return result;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 #include <utility>
 
@@ -176,13 +177,6 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
   back_pts_.assign(tracked_pts_.begin(), tracked_pts_.end());  // the prediction, for now
   cv::calcOpticalFlowPyrLK(pyramid_prev_, pyramid_curr_, pts_, tracked_pts_, status_, cv::noArray(), window,
                            options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-  // The backward search starts from the new position moved by the inverse of the predicted
-  // motion, not at the old position: starting there would bias the check towards passing.
-  for (size_t i = 0; i < n; ++i) back_pts_[i] = tracked_pts_[i] - (back_pts_[i] - pts_[i]);
-  cv::calcOpticalFlowPyrLK(pyramid_curr_, pyramid_prev_, tracked_pts_, back_pts_, back_status_, cv::noArray(),
-                           window, options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-
-  const double fb_sq = options_.fb_threshold_px * options_.fb_threshold_px;
   keep_.assign(n, 0);
   tracked_normalized_.resize(n);
   for (size_t i = 0; i < n; ++i) {
@@ -191,12 +185,21 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
       ++stats->lost_klt;
       continue;
     }
+    keep_[i] = 1;
+  }
+  // The backward search starts from the new position moved by the inverse of the predicted
+  // motion, not at the old position: starting there would bias the check towards passing.
+  for (size_t i = 0; i < n; ++i) back_pts_[i] = tracked_pts_[i] - (back_pts_[i] - pts_[i]);
+  CheckBackward();
+
+  const double fb_sq = options_.fb_threshold_px * options_.fb_threshold_px;
+  for (size_t i = 0; i < n; ++i) {
+    if (!keep_[i]) continue;
     const cv::Point2f d = back_pts_[i] - pts_[i];
     if (!back_status_[i] || d.dot(d) > fb_sq) {
       ++stats->rejected_fb;
-      continue;
+      keep_[i] = 0;
     }
-    keep_[i] = 1;
   }
   prev_pts_.swap(pts_);
   pts_.swap(tracked_pts_);
@@ -205,6 +208,33 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
   for (int& length : lengths_) ++length;
   std::fill(is_new_.begin(), is_new_.end(), 0);
   Compact();
+}
+
+void FeatureTracker::CheckBackward() {
+  const size_t n = pts_.size();
+  back_status_.assign(n, 0);
+  // Only the points the forward search kept, but each over the whole pyramid: a backward search
+  // given fewer levels (by the distance it has to undo) rejected as many tracks yet made the
+  // estimator's trajectory measurably worse on rendered MH_01 (ATE 0.018 -> 0.026 m).
+  batch_index_.clear();
+  batch_from_.clear();
+  batch_to_.clear();
+  for (size_t i = 0; i < n; ++i) {
+    if (!keep_[i]) continue;
+    batch_index_.push_back(static_cast<int>(i));
+    batch_from_.push_back(tracked_pts_[i]);
+    batch_to_.push_back(back_pts_[i]);
+  }
+  if (batch_index_.empty()) return;
+  const cv::Size window(options_.window_size_px, options_.window_size_px);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.max_iterations,
+                                  options_.convergence_eps_px);
+  cv::calcOpticalFlowPyrLK(pyramid_curr_, pyramid_prev_, batch_from_, batch_to_, batch_status_, cv::noArray(),
+                           window, options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (size_t k = 0; k < batch_index_.size(); ++k) {
+    back_pts_[batch_index_[k]] = batch_to_[k];
+    back_status_[batch_index_[k]] = batch_status_[k];
+  }
 }
 
 void FeatureTracker::Reanchor(const cv::Mat& image, size_t i) {
@@ -302,20 +332,37 @@ void FeatureTracker::CollectCandidates(const cv::Mat& level_image) {
   candidates_.clear();
   if (!(max_response > 0.0)) return;
   const float threshold = static_cast<float>(options_.quality_level * max_response);
+  const int cols = response_.cols;
+  free_row_.resize(cols);
+  peak_row_.resize(cols);
+  // Columns whose full-resolution pixel x * scale lies inside the image.
+  const int inside_cols = std::min(cols, (occupancy_.cols - 1) / scale + 1);
   for (int y = 1; y + 1 < response_.rows; ++y) {
-    const float* above = response_.ptr<float>(y - 1);
-    const float* row = response_.ptr<float>(y);
-    const float* below = response_.ptr<float>(y + 1);
     // Level pixel (x, y) sits at full-resolution pixel (x, y) * scale.
     const int full_y = std::min(y * scale, occupancy_.rows - 1);
-    const unsigned char* free = occupancy_.ptr<unsigned char>(full_y);
-    for (int x = 1; x + 1 < response_.cols; ++x) {
+    const unsigned char* __restrict occupied = occupancy_.ptr<unsigned char>(full_y);
+    unsigned char* __restrict free = free_row_.data();
+    for (int x = 0; x < inside_cols; ++x) free[x] = occupied[x * scale];
+    for (int x = inside_cols; x < cols; ++x) free[x] = occupied[occupancy_.cols - 1];
+    // Branch-free (vectorizable) flags first: nearly every pixel fails one of the tests, and
+    // testing them one by one was most of the detection's scan time.
+    const float* __restrict above = response_.ptr<float>(y - 1);
+    const float* __restrict row = response_.ptr<float>(y);
+    const float* __restrict below = response_.ptr<float>(y + 1);
+    unsigned char* __restrict peak = peak_row_.data();
+    for (int x = 1; x + 1 < cols; ++x) {
       const float v = row[x];
-      const int full_x = std::min(x * scale, occupancy_.cols - 1);
-      if (v < threshold || free[full_x] == 0) continue;
-      const bool local_max = v >= row[x - 1] && v >= row[x + 1] && v >= above[x - 1] && v >= above[x] &&
-                             v >= above[x + 1] && v >= below[x - 1] && v >= below[x] && v >= below[x + 1];
-      if (local_max) candidates_.push_back({v, full_x, full_y});
+      peak[x] = static_cast<unsigned char>((v >= threshold) & (free[x] != 0) & (v >= row[x - 1]) &
+                                           (v >= row[x + 1]) & (v >= above[x - 1]) & (v >= above[x]) &
+                                           (v >= above[x + 1]) & (v >= below[x - 1]) & (v >= below[x]) &
+                                           (v >= below[x + 1]));
+    }
+    const unsigned char* end = peak + cols - 1;
+    for (const unsigned char* p = peak + 1; p < end; ++p) {
+      p = static_cast<const unsigned char*>(std::memchr(p, 1, end - p));
+      if (p == nullptr) break;
+      const int x = static_cast<int>(p - peak);
+      candidates_.push_back({row[x], std::min(x * scale, occupancy_.cols - 1), full_y});
     }
   }
   std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& a, const Candidate& b) {

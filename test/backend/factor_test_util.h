@@ -1,6 +1,7 @@
 #pragma once
 // Random states and preintegrations for the backend factor tests (fixed seeds by the caller).
 
+#include <cmath>
 #include <memory>
 #include <random>
 #include <vector>
@@ -9,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "vio/backend/parameter_blocks.h"
+#include "vio/backend/reprojection_factor_imu_interp.h"
 #include "vio/core/imu.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/se3.h"
@@ -54,6 +56,43 @@ inline SpeedBiasBlock MakeSpeedBias(const Eigen::Vector3d& v, const Eigen::Vecto
   SpeedBiasBlock block;
   block << v, bg, ba;
   return block;
+}
+
+/// Geometry shared by the reprojection tests: a landmark in front of both cameras.
+struct ReprojectionScene {
+  PoseBlock host, target, extrinsic;
+  double rho = 0.0;  ///< 1/m, along the host bearing [uv_host, 1]
+  double td = 0.0;   ///< s
+  Eigen::Vector2d uv_host;
+
+  /// The reprojection factors' parameter blocks: host, target, extrinsic, rho, td.
+  std::vector<double*> Parameters() { return {host.data(), target.data(), extrinsic.data(), &rho, &td}; }
+};
+
+inline ReprojectionScene RandomReprojectionScene(std::mt19937& rng) {
+  ReprojectionScene s;
+  const Pose T_w_bh = RandomPose(rng, 1.0, 2.0);
+  const Pose T_b_c(so3::ExpQuaternion(RandomVector(rng, 0.3)), RandomVector(rng, 0.1));
+  // Target camera close to the host camera so that the point stays in front of it.
+  const Pose T_ch_ct(so3::ExpQuaternion(RandomVector(rng, 0.1)), RandomVector(rng, 0.2));
+  const Pose T_w_bt = T_w_bh * T_b_c * T_ch_ct * T_b_c.Inverse();
+  s.host = ToPoseBlock(T_w_bh);
+  s.target = ToPoseBlock(T_w_bt);
+  s.extrinsic = ToPoseBlock(T_b_c);
+  s.uv_host = Eigen::Vector2d(RandomVector(rng, 0.3).head<2>());
+  s.rho = 1.0 / (3.0 + 2.0 * std::abs(RandomVector(rng, 1.0).x()));
+  s.td = RandomVector(rng, 0.03).x();
+  return s;
+}
+
+/// An observation at `uv` with random constant body rates and reference offset.
+inline InterpolatedObservation RandomInterpolatedObservation(std::mt19937& rng, const Eigen::Vector2d& uv) {
+  InterpolatedObservation obs;
+  obs.uv = uv;
+  obs.angular_rate_b = RandomVector(rng, 1.0);
+  obs.velocity_b = RandomVector(rng, 1.0);
+  obs.td_ref = RandomVector(rng, 0.03).x();
+  return obs;
 }
 
 }  // namespace vio::test

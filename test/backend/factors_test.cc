@@ -95,39 +95,6 @@ TEST_F(ImuFactorTest, WhiteningMatchesTheCovariance) {
   EXPECT_LT((product - Matrix15d::Identity()).cwiseAbs().maxCoeff(), 1e-6);
 }
 
-// Geometry shared by the reprojection tests: a landmark in front of both cameras.
-struct ReprojectionScene {
-  PoseBlock host, target, extrinsic;
-  double rho = 0.0;
-  double td = 0.0;
-  Eigen::Vector2d uv_host;
-};
-
-ReprojectionScene RandomScene(std::mt19937& rng) {
-  ReprojectionScene s;
-  const Pose T_w_bh = RandomPose(rng, 1.0, 2.0);
-  const Pose T_b_c(so3::ExpQuaternion(RandomVector(rng, 0.3)), RandomVector(rng, 0.1));
-  // Target camera close to the host camera so that the point stays in front of it.
-  const Pose T_ch_ct(so3::ExpQuaternion(RandomVector(rng, 0.1)), RandomVector(rng, 0.2));
-  const Pose T_w_bt = T_w_bh * T_b_c * T_ch_ct * T_b_c.Inverse();
-  s.host = ToPoseBlock(T_w_bh);
-  s.target = ToPoseBlock(T_w_bt);
-  s.extrinsic = ToPoseBlock(T_b_c);
-  s.uv_host = Eigen::Vector2d(RandomVector(rng, 0.3).head<2>());
-  s.rho = 1.0 / (3.0 + 2.0 * std::abs(RandomVector(rng, 1.0).x()));
-  s.td = RandomVector(rng, 0.03).x();
-  return s;
-}
-
-InterpolatedObservation RandomInterpolatedObservation(std::mt19937& rng, const Eigen::Vector2d& uv) {
-  InterpolatedObservation obs;
-  obs.uv = uv;
-  obs.angular_rate_b = RandomVector(rng, 1.0);
-  obs.velocity_b = RandomVector(rng, 1.0);
-  obs.td_ref = RandomVector(rng, 0.03).x();
-  return obs;
-}
-
 VelocityObservation RandomVelocityObservation(std::mt19937& rng, const Eigen::Vector2d& uv) {
   VelocityObservation obs;
   obs.uv = uv;
@@ -140,9 +107,6 @@ constexpr double kSqrtInformation = 460.0 / 1.5;  // focal length / pixel sigma
 
 class ReprojectionFactorTest : public ::testing::Test {
  protected:
-  std::vector<double*> Parameters(ReprojectionScene& s) {
-    return {s.host.data(), s.target.data(), s.extrinsic.data(), &s.rho, &s.td};
-  }
   std::vector<const ceres::Manifold*> Manifolds() const {
     return {&pose_manifold_, &pose_manifold_, &pose_manifold_, nullptr, nullptr};
   }
@@ -152,23 +116,23 @@ class ReprojectionFactorTest : public ::testing::Test {
 
 TEST_F(ReprojectionFactorTest, ImuInterpJacobiansMatchNumericAtRandomStates) {
   for (int trial = 0; trial < 30; ++trial) {
-    ReprojectionScene s = RandomScene(rng_);
-    const InterpolatedObservation host = RandomInterpolatedObservation(rng_, s.uv_host);
+    test::ReprojectionScene s = test::RandomReprojectionScene(rng_);
+    const InterpolatedObservation host = test::RandomInterpolatedObservation(rng_, s.uv_host);
     const InterpolatedObservation target =
-        RandomInterpolatedObservation(rng_, Eigen::Vector2d(RandomVector(rng_, 0.3).head<2>()));
+        test::RandomInterpolatedObservation(rng_, Eigen::Vector2d(RandomVector(rng_, 0.3).head<2>()));
     const ReprojectionFactorImuInterp factor(host, target, kSqrtInformation);
-    EXPECT_TRUE(JacobiansMatchNumeric(factor, Parameters(s), Manifolds())) << "trial " << trial;
+    EXPECT_TRUE(JacobiansMatchNumeric(factor, s.Parameters(), Manifolds())) << "trial " << trial;
   }
 }
 
 TEST_F(ReprojectionFactorTest, FeatureVelocityJacobiansMatchNumericAtRandomStates) {
   for (int trial = 0; trial < 30; ++trial) {
-    ReprojectionScene s = RandomScene(rng_);
+    test::ReprojectionScene s = test::RandomReprojectionScene(rng_);
     const VelocityObservation host = RandomVelocityObservation(rng_, s.uv_host);
     const VelocityObservation target =
         RandomVelocityObservation(rng_, Eigen::Vector2d(RandomVector(rng_, 0.3).head<2>()));
     const ReprojectionFactorFeatureVelocity factor(host, target, kSqrtInformation);
-    EXPECT_TRUE(JacobiansMatchNumeric(factor, Parameters(s), Manifolds())) << "trial " << trial;
+    EXPECT_TRUE(JacobiansMatchNumeric(factor, s.Parameters(), Manifolds())) << "trial " << trial;
   }
 }
 
@@ -182,15 +146,15 @@ Pose PoseAtExposure(const PoseBlock& state, const InterpolatedObservation& obs, 
 Eigen::Vector2d ProjectNormalized(const Eigen::Vector3d& p_c) { return p_c.head<2>() / p_c.z(); }
 
 TEST_F(ReprojectionFactorTest, ImuInterpResidualVanishesWhenTheImageIsExposedAtTd) {
-  ReprojectionScene s = RandomScene(rng_);
-  const InterpolatedObservation host = RandomInterpolatedObservation(rng_, s.uv_host);
-  InterpolatedObservation target = RandomInterpolatedObservation(rng_, Eigen::Vector2d::Zero());
+  test::ReprojectionScene s = test::RandomReprojectionScene(rng_);
+  const InterpolatedObservation host = test::RandomInterpolatedObservation(rng_, s.uv_host);
+  InterpolatedObservation target = test::RandomInterpolatedObservation(rng_, Eigen::Vector2d::Zero());
   const Pose T_b_c = FromPoseBlock(s.extrinsic.data());
   const Eigen::Vector3d p_w = PoseAtExposure(s.host, host, s.td) * T_b_c * (s.uv_host.homogeneous() / s.rho);
   target.uv = ProjectNormalized((PoseAtExposure(s.target, target, s.td) * T_b_c).Inverse() * p_w);
   const ReprojectionFactorImuInterp factor(host, target, kSqrtInformation);
   Eigen::Vector2d residual;
-  const std::vector<double*> parameters = Parameters(s);
+  const std::vector<double*> parameters = s.Parameters();
   ASSERT_TRUE(factor.Evaluate(parameters.data(), residual.data(), nullptr));
   EXPECT_LT(residual.norm(), 1e-9);
   // One millisecond of td error moves the prediction: td is observable through the factor.
@@ -200,7 +164,7 @@ TEST_F(ReprojectionFactorTest, ImuInterpResidualVanishesWhenTheImageIsExposedAtT
 }
 
 TEST_F(ReprojectionFactorTest, FeatureVelocityResidualVanishesWhenFeaturesMoveDuringTheOffset) {
-  ReprojectionScene s = RandomScene(rng_);
+  test::ReprojectionScene s = test::RandomReprojectionScene(rng_);
   // Where the landmark projects at the state instants (the poses in the blocks).
   const Pose T_b_c = FromPoseBlock(s.extrinsic.data());
   const Pose T_w_ch = FromPoseBlock(s.host.data()) * T_b_c;
@@ -214,7 +178,7 @@ TEST_F(ReprojectionFactorTest, FeatureVelocityResidualVanishesWhenFeaturesMoveDu
   target.uv = uv_target_at_state + (s.td - target.td_ref) * target.velocity;
   const ReprojectionFactorFeatureVelocity factor(host, target, kSqrtInformation);
   Eigen::Vector2d residual;
-  const std::vector<double*> parameters = Parameters(s);
+  const std::vector<double*> parameters = s.Parameters();
   ASSERT_TRUE(factor.Evaluate(parameters.data(), residual.data(), nullptr));
   EXPECT_LT(residual.norm(), 1e-9);
   s.td += 1e-3;

@@ -59,6 +59,25 @@ TEST(AffineAlignment, RecoversScaleRotationAndShift) {
   EXPECT_GT(AffineDistortion(warp), 0.2);
 }
 
+TEST(AffineAlignment, LargestPatchSpanningSeveralSampleRuns) {
+  // A 65-sample side (half window 32, stride 1) is sampled in more than one run per row.
+  const cv::Mat a = Texture(240, 220);
+  const Eigen::Vector2d anchor(118.4, 109.7);
+  AffineTemplate reference;
+  ASSERT_TRUE(reference.Build(a, anchor, 32, 1));
+  Eigen::Matrix2d A;
+  A << 1.05, 0.03, -0.02, 0.97;
+  const Eigen::Vector2d truth(121.2, 107.9);
+  const cv::Mat b = Warp(a, A, anchor, truth, 1.1, -10.0);
+  AffineWarp warp;
+  warp.centre = truth + Eigen::Vector2d(-0.4, 0.5);
+  const AffineAlignmentResult result = AlignAffine(reference, b, {30, 0.001}, &warp);
+  ASSERT_TRUE(result.converged);
+  EXPECT_LT((warp.centre - truth).norm(), 0.03);
+  EXPECT_LT((warp.A - A).norm(), 0.01);
+  EXPECT_LT(result.residual_ratio, 0.1);
+}
+
 TEST(AffineAlignment, UnrelatedTextureHasLargeResidual) {
   const cv::Mat a = Texture(200, 160);
   AffineTemplate reference;

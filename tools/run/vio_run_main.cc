@@ -2,7 +2,10 @@
 // EuRoC ASL sequence.
 //
 //   vio_run --dataset DIR --out DIR [--config FILE] [--time_shift_ms X] [--max_seconds S]
+//           [--prefetch_images N]
 //
+// Images are decoded N ahead on a worker thread (default 4), as a camera driver would hand them
+// over decoded; --prefetch_images 0 decodes them on the pipeline's thread (the one-core figure).
 // Uses cam0 and imu0. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
 // the true td by -X ms (vio/core/time.h). Missing or unreadable images are reported and skipped.
 // Writes into --out:
@@ -12,7 +15,8 @@
 //   calibration.csv                  t, td_ms, q_b_c (xyzw), p_b_c per tracked frame
 //   timing.csv                       per frame: stage and wall-clock ms of each stage
 //   summary.json                     init time, resets, final calibration, speed (x real time of the
-//                                    whole run, and of the pipeline alone without image decoding),
+//                                    whole run, and of the pipeline alone without image decoding;
+//                                    image_read_ms_mean: the pipeline thread's wait for each image),
 //                                    peak memory (also after each minute of data), and with
 //                                    groundtruth ATE/RPE and calibration errors
 // Truth for the calibration errors: the simulator's truth.yaml (time shifts by vio_timeshift
@@ -43,6 +47,7 @@
 #include "vio/core/time.h"
 #include "vio/eval/evaluate.h"
 #include "vio/io/euroc.h"
+#include "vio/io/image_prefetch.h"
 #include "vio/io/json.h"
 #include "vio/io/options_pipeline.h"
 #include "vio/io/process.h"
@@ -56,6 +61,8 @@ DEFINE_double(time_shift_ms, 0.0, "Added to every camera stamp (ms); the true td
 DEFINE_double(max_seconds, 0.0, "Stop after this much camera data (s); 0 = the whole sequence");
 DEFINE_double(progress_every_s, 5.0, "Log a progress line every this many seconds of data");
 DEFINE_int32(opencv_threads, 1, "OpenCV worker threads (1 = the single-core figure)");
+DEFINE_int32(prefetch_images, 4,
+             "Images decoded ahead on a worker thread (0 = decode on the pipeline's thread: the single-core figure)");
 
 namespace {
 
@@ -322,6 +329,7 @@ Status Run() {
   if (!std::isfinite(FLAGS_time_shift_ms)) return Status::Error("--time_shift_ms must be finite");
   if (!(FLAGS_max_seconds >= 0.0)) return Status::Error("--max_seconds must be >= 0");
   if (!(FLAGS_progress_every_s > 0.0)) return Status::Error("--progress_every_s must be > 0");
+  if (FLAGS_prefetch_images < 0) return Status::Error("--prefetch_images must be >= 0");
   cv::setNumThreads(FLAGS_opencv_threads);
 
   StatusOr<vio::PipelineOptions> options = vio::io::LoadPipelineOptions(FLAGS_config);
@@ -359,6 +367,9 @@ Status Run() {
   int images_unreadable = 0;
   int images_read = 0;
   double image_read_s = 0.0;  // decoding files is the dataset's cost, not the pipeline's
+  std::vector<std::string> image_paths;
+  for (const vio::io::ImageRecord& r : dataset->images(0)) image_paths.push_back(r.path);
+  vio::io::ImagePrefetcher images(std::move(image_paths), FLAGS_prefetch_images, cv::IMREAD_GRAYSCALE);
   int frames_refused = 0;
   int imu_refused = 0;
   vio::io::EurocDataset::Stream stream = dataset->MakeStream();
@@ -375,7 +386,9 @@ Status Run() {
       const double t_cam = seconds(record.t_ns) + shift_s;
       if (FLAGS_max_seconds > 0.0 && t_cam - first_image_t > FLAGS_max_seconds) break;
       const Clock::time_point read_start = Clock::now();
-      const cv::Mat image = cv::imread(record.path, cv::IMREAD_GRAYSCALE);
+      StatusOr<cv::Mat> image_or = images.Next(record.path);
+      if (!image_or.ok()) return image_or.status();
+      const cv::Mat image = std::move(image_or).value();
       image_read_s += WallSeconds(read_start);
       ++images_read;
       if (image.empty()) {
@@ -433,6 +446,7 @@ Status Run() {
   speed.Set("data_s", data_s)
       .Set("wall_s", wall_s)
       .Set("x_real_time", wall_s > 0.0 ? data_s / wall_s : NAN)
+      .Set("prefetch_images", FLAGS_prefetch_images)
       .Set("image_read_ms_mean", images_read > 0 ? 1e3 * image_read_s / images_read : NAN)
       .Set("pipeline_s", pipeline_s)
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);

@@ -20,6 +20,9 @@
 #include <ceres/sized_cost_function.h>
 
 namespace vio {
+namespace backend_internal {
+class CapturePoseCache;
+}  // namespace backend_internal
 
 /// Observation of a landmark in one keyframe and the constant motion used to shift it in time.
 struct InterpolatedObservation {
@@ -31,8 +34,13 @@ struct InterpolatedObservation {
 
 class ReprojectionFactorImuInterp final : public ceres::SizedCostFunction<2, 7, 7, 7, 1, 1> {
  public:
+  /// `host_capture` / `target_capture` (optional, not owned, must outlive the factor): the
+  /// capture poses of the two states shared by every factor that sees them, filled once per
+  /// evaluation point (estimator-internal); used only when they match the parameters exactly.
   ReprojectionFactorImuInterp(const InterpolatedObservation& host, const InterpolatedObservation& target,
-                              double sqrt_information);
+                              double sqrt_information,
+                              const backend_internal::CapturePoseCache* host_capture = nullptr,
+                              const backend_internal::CapturePoseCache* target_capture = nullptr);
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;
 
@@ -40,6 +48,8 @@ class ReprojectionFactorImuInterp final : public ceres::SizedCostFunction<2, 7, 
   InterpolatedObservation host_;
   InterpolatedObservation target_;
   double sqrt_information_;
+  const backend_internal::CapturePoseCache* host_capture_;
+  const backend_internal::CapturePoseCache* target_capture_;
 };
 
 }  // namespace vio

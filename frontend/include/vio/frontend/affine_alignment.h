@@ -29,8 +29,9 @@ class AffineTemplate {
   /// Samples a square patch of `image` (CV_8UC1) centred on `anchor_px` (sub-pixel), reaching
   /// half_size pixels (rounded down to a multiple of `stride`) from the centre, every `stride`
   /// pixels: a sparse grid keeps the spatial support that makes the alignment well-conditioned at a
-  /// fraction of the cost. Gradients are taken at full resolution at each sample. False (and the template is invalid) when the patch does not fit in the image or its texture
-  /// does not constrain all six warp parameters.
+  /// fraction of the cost. Gradients are taken at full resolution at each sample. False (and the
+  /// template is invalid) when the patch does not fit in the image or its texture does not
+  /// constrain all six warp parameters.
   bool Build(const cv::Mat& image, const Eigen::Vector2d& anchor_px, int half_size, int stride);
 
   bool valid() const { return valid_; }
