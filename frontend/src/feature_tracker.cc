@@ -177,6 +177,15 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
   back_pts_.assign(tracked_pts_.begin(), tracked_pts_.end());  // the prediction, for now
   cv::calcOpticalFlowPyrLK(pyramid_prev_, pyramid_curr_, pts_, tracked_pts_, status_, cv::noArray(), window,
                            options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  // The backward search starts from the new position moved by the inverse of the predicted
+  // motion, not at the old position: starting there would bias the check towards passing.
+  for (size_t i = 0; i < n; ++i) back_pts_[i] = tracked_pts_[i] - (back_pts_[i] - pts_[i]);
+  // Over the whole pyramid: giving each point only the levels its distance to undo needs rejected
+  // as many tracks but made the estimator's trajectory worse (rendered MH_01 ATE 0.018 -> 0.026 m).
+  cv::calcOpticalFlowPyrLK(pyramid_curr_, pyramid_prev_, tracked_pts_, back_pts_, back_status_, cv::noArray(),
+                           window, options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+
+  const double fb_sq = options_.fb_threshold_px * options_.fb_threshold_px;
   keep_.assign(n, 0);
   tracked_normalized_.resize(n);
   for (size_t i = 0; i < n; ++i) {
@@ -185,21 +194,12 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
       ++stats->lost_klt;
       continue;
     }
-    keep_[i] = 1;
-  }
-  // The backward search starts from the new position moved by the inverse of the predicted
-  // motion, not at the old position: starting there would bias the check towards passing.
-  for (size_t i = 0; i < n; ++i) back_pts_[i] = tracked_pts_[i] - (back_pts_[i] - pts_[i]);
-  CheckBackward();
-
-  const double fb_sq = options_.fb_threshold_px * options_.fb_threshold_px;
-  for (size_t i = 0; i < n; ++i) {
-    if (!keep_[i]) continue;
     const cv::Point2f d = back_pts_[i] - pts_[i];
     if (!back_status_[i] || d.dot(d) > fb_sq) {
       ++stats->rejected_fb;
-      keep_[i] = 0;
+      continue;
     }
+    keep_[i] = 1;
   }
   prev_pts_.swap(pts_);
   pts_.swap(tracked_pts_);
@@ -208,33 +208,6 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
   for (int& length : lengths_) ++length;
   std::fill(is_new_.begin(), is_new_.end(), 0);
   Compact();
-}
-
-void FeatureTracker::CheckBackward() {
-  const size_t n = pts_.size();
-  back_status_.assign(n, 0);
-  // Only the points the forward search kept, but each over the whole pyramid: a backward search
-  // given fewer levels (by the distance it has to undo) rejected as many tracks yet made the
-  // estimator's trajectory measurably worse on rendered MH_01 (ATE 0.018 -> 0.026 m).
-  batch_index_.clear();
-  batch_from_.clear();
-  batch_to_.clear();
-  for (size_t i = 0; i < n; ++i) {
-    if (!keep_[i]) continue;
-    batch_index_.push_back(static_cast<int>(i));
-    batch_from_.push_back(tracked_pts_[i]);
-    batch_to_.push_back(back_pts_[i]);
-  }
-  if (batch_index_.empty()) return;
-  const cv::Size window(options_.window_size_px, options_.window_size_px);
-  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.max_iterations,
-                                  options_.convergence_eps_px);
-  cv::calcOpticalFlowPyrLK(pyramid_curr_, pyramid_prev_, batch_from_, batch_to_, batch_status_, cv::noArray(),
-                           window, options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
-  for (size_t k = 0; k < batch_index_.size(); ++k) {
-    back_pts_[batch_index_[k]] = batch_to_[k];
-    back_status_[batch_index_[k]] = batch_status_[k];
-  }
 }
 
 void FeatureTracker::Reanchor(const cv::Mat& image, size_t i) {

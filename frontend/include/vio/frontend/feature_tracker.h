@@ -99,9 +99,6 @@ class FeatureTracker {
   bool Trackable(const cv::Point2f& p) const;
   void TrackPrevious(const std::optional<Eigen::Quaterniond>& R_prev_curr, FrameStats* stats);
   void PredictWithRotation(const Eigen::Quaterniond& R_prev_curr);
-  /// Tracks the kept points (keep_) from tracked_pts_ back into the previous frame, starting at
-  /// back_pts_; sets back_pts_ and back_status_.
-  void CheckBackward();
   /// Moves each tracked point to where its reference patch aligns (affine LK), re-anchoring
   /// references that are too distorted or failed to align. `image`: the current full resolution.
   void RefineWithReferences(const cv::Mat& image);
@@ -160,10 +157,6 @@ class FeatureTracker {
   std::vector<cv::Point2f> back_pts_;
   std::vector<unsigned char> status_;
   std::vector<unsigned char> back_status_;
-  std::vector<int> batch_index_;
-  std::vector<cv::Point2f> batch_from_;
-  std::vector<cv::Point2f> batch_to_;
-  std::vector<unsigned char> batch_status_;
   std::vector<unsigned char> keep_;
   std::vector<int> order_;
   double cell_width_ = 1.0;
