@@ -15,7 +15,7 @@
 namespace vio::sim {
 namespace {
 
-std::string ConfigDir() { return (std::filesystem::path(__FILE__).parent_path() / "../../configs/sim").string(); }
+std::string ConfigDir() { return std::string(VIO_CONFIGS_DIR) + "/sim"; }
 
 /// Huang et al.'s setup, shortened to 4 s, plus an asynchronous second camera (EuRoC cam1 model).
 Scenario TwoCameraScenario() {
@@ -186,6 +186,17 @@ TEST(SimFeaturesTest, PresetsLoadAndMatchTheCodeDefaults) {
   const CameraCalibration cam0 = EurocCam0().calibration;
   EXPECT_EQ(euroc->cameras[0].calibration.params, cam0.params);
   EXPECT_LT((euroc->cameras[0].calibration.T_b_c.Matrix() - cam0.T_b_c.Matrix()).norm(), 1e-12);
+
+  // The realistic preset: the same rig and motion, with image effects on.
+  const auto realistic = LoadScenario(ConfigDir() + "/euroc_room_realistic.yaml");
+  ASSERT_TRUE(realistic.ok()) << realistic.status().message();
+  EXPECT_EQ(realistic->trajectory.groundtruth_path, euroc->trajectory.groundtruth_path);
+  EXPECT_EQ(realistic->cameras[0].calibration.params, cam0.params);
+  EXPECT_LT((realistic->cameras[0].calibration.T_b_c.Matrix() - cam0.T_b_c.Matrix()).norm(), 1e-12);
+  EXPECT_EQ(realistic->imu.noise.accel_noise_density, euroc->imu.noise.accel_noise_density);
+  EXPECT_GT(realistic->render.pixel_noise_sigma, 0.0);
+  EXPECT_GT(realistic->render.blur_sigma_px, 0.0);
+  EXPECT_GT(realistic->render.exposure_amplitude, 0.0);
 }
 
 TEST(SimFeaturesTest, ScenarioErrorsNameFileLineAndKey) {

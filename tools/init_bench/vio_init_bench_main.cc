@@ -38,6 +38,9 @@
 DEFINE_string(dataset, "", "EuRoC ASL sequence root; comma-separated for several");
 DEFINE_string(time_shifts_ms, "0", "comma-separated camera-stamp shifts (ms)");
 DEFINE_double(start_every_s, 2.0, "a run starts every this many seconds of the sequence while --window_s remain");
+DEFINE_double(first_start_s, 0.0,
+              "seconds after the first image of the first start (e.g. the end of a static start; starts then follow "
+              "every --start_every_s)");
 DEFINE_double(window_s, 10.0, "data allowed per run (s); success must come within it");
 DEFINE_string(out, "", "output folder");
 DEFINE_string(config, "", "pipeline YAML (configs/euroc_mono.yaml): its frontend and initializer sections; empty = code defaults");
@@ -238,6 +241,10 @@ int main(int argc, char** argv) {
     LOG(ERROR) << "--dataset and --out are required";
     return 2;
   }
+  if (!(FLAGS_first_start_s >= 0.0) || !(FLAGS_start_every_s > 0.0)) {
+    LOG(ERROR) << "--first_start_s must be >= 0 and --start_every_s > 0";
+    return 2;
+  }
   const vio::StatusOr<vio::PipelineOptions> config = vio::io::LoadPipelineOptions(FLAGS_config);
   if (!config.ok()) {
     LOG(ERROR) << config.status().message();
@@ -275,7 +282,7 @@ int main(int argc, char** argv) {
     for (const double shift_ms : *shifts_ms) {
       // Only starts with a whole window of data left: a run cut short by the end of the sequence
       // says nothing about the initializer.
-      for (double start = 0.0; start + FLAGS_window_s <= duration + 1e-9; start += FLAGS_start_every_s) {
+      for (double start = FLAGS_first_start_s; start + FLAGS_window_s <= duration + 1e-9; start += FLAGS_start_every_s) {
         rows.push_back(RunOnce(*data, *tracked, *truth, config->initializer, root, shift_ms * 1e-3, start));
         const Row& r = rows.back();
         LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason

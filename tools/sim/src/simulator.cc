@@ -84,6 +84,37 @@ ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory
   return out;
 }
 
+/// The recorded samples within the trajectory's span, with their biases. The span must be covered
+/// to within one sample period at each end, at the scenario's rate.
+StatusOr<ImuStream> TakeRecordedImu(const RecordedImu& recorded, const ImuSimOptions& options,
+                                    const Trajectory& trajectory, TimestampNs origin_ns) {
+  const std::vector<io::ImuRecord>& r = recorded.records;
+  const double period = 1.0 / options.rate_hz;
+  const TimestampNs begin_ns = origin_ns + SecondsToNs(trajectory.t_begin());
+  const TimestampNs end_ns = origin_ns + SecondsToNs(trajectory.t_end());
+  auto stamp_s = [](TimestampNs t) { return std::to_string(NsToSeconds(t)); };
+  if (r.size() < 2 || r.front().t_ns > begin_ns + SecondsToNs(period) || r.back().t_ns < end_ns - SecondsToNs(period)) {
+    return Status::Error("recorded IMU: covers " + (r.empty() ? std::string("nothing") : stamp_s(r.front().t_ns) +
+                         " to " + stamp_s(r.back().t_ns) + " s") + " but the rendered span is " + stamp_s(begin_ns) +
+                         " to " + stamp_s(end_ns) + " s (absolute stamps): a shorter --duration_s or another IMU file");
+  }
+  const double rate = static_cast<double>(r.size() - 1) / NsToSeconds(r.back().t_ns - r.front().t_ns);
+  if (std::abs(rate - options.rate_hz) > 0.01 * options.rate_hz) {
+    return Status::Error("recorded IMU: " + std::to_string(rate) + " Hz, but imu.rate_hz is " +
+                         std::to_string(options.rate_hz));
+  }
+  ImuStream out;
+  for (const io::ImuRecord& record : r) {
+    if (record.t_ns < begin_ns || record.t_ns > end_ns) continue;
+    Eigen::Vector3d bg, ba;
+    recorded.BiasesAt(record.t_ns, &bg, &ba);
+    out.records.push_back(record);
+    out.bg.push_back(bg);
+    out.ba.push_back(ba);
+  }
+  return out;
+}
+
 io::GroundTruthRecord MakeGroundTruth(const Trajectory& trajectory, double t, TimestampNs t_ns,
                                       const Eigen::Vector3d& bg, const Eigen::Vector3d& ba) {
   const TrajectoryState s = trajectory.Evaluate(t);
@@ -295,6 +326,26 @@ Scenario EurocRoomScenario(const std::string& groundtruth_path, double td_s, uin
   return s;
 }
 
+void RecordedImu::BiasesAt(TimestampNs t_ns, Eigen::Vector3d* bg, Eigen::Vector3d* ba) const {
+  if (biases.empty()) {
+    bg->setZero();
+    ba->setZero();
+    return;
+  }
+  const auto after = std::upper_bound(biases.begin(), biases.end(), t_ns,
+                                      [](TimestampNs t, const io::GroundTruthRecord& r) { return t < r.t_ns; });
+  if (after == biases.begin() || after == biases.end()) {
+    const io::GroundTruthRecord& end = after == biases.begin() ? biases.front() : biases.back();
+    *bg = end.bg;
+    *ba = end.ba;
+    return;
+  }
+  const io::GroundTruthRecord& a = *(after - 1);
+  const double alpha = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(after->t_ns - a.t_ns);
+  *bg = (1.0 - alpha) * a.bg + alpha * after->bg;
+  *ba = (1.0 - alpha) * a.ba + alpha * after->ba;
+}
+
 std::vector<ImuSample> SimulatedSequence::ImuSamples() const {
   std::vector<ImuSample> samples(imu.size());
   for (size_t k = 0; k < imu.size(); ++k) {
@@ -323,7 +374,8 @@ StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario) {
   return SimulateFeatures(with_origin, std::shared_ptr<const Trajectory>(std::move(trajectory).value()));
 }
 
-StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shared_ptr<const Trajectory> trajectory) {
+StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shared_ptr<const Trajectory> trajectory,
+                                             const RecordedImu* recorded_imu) {
   if (trajectory == nullptr) return Status::Error("trajectory: null");
   if (Status s = ValidateAllButTrajectory(scenario); !s.ok()) return s;
   SimulatedSequence seq;
@@ -341,9 +393,16 @@ StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shar
 
   seq.truth.imu.noise = scenario.imu.noise;
   seq.truth.imu.rate_hz = scenario.imu.rate_hz;
-  seq.bg0 = scenario.imu.bg0;
-  seq.ba0 = scenario.imu.ba0;
-  const ImuStream imu = SimulateImu(scenario.imu, traj, seq.time_origin_ns, scenario.seed);
+  ImuStream imu;
+  if (recorded_imu != nullptr) {
+    StatusOr<ImuStream> taken = TakeRecordedImu(*recorded_imu, scenario.imu, traj, seq.time_origin_ns);
+    if (!taken.ok()) return taken.status();
+    imu = std::move(taken).value();
+  } else {
+    imu = SimulateImu(scenario.imu, traj, seq.time_origin_ns, scenario.seed);
+  }
+  seq.bg0 = imu.bg.front();
+  seq.ba0 = imu.ba.front();
   seq.imu = imu.records;
 
   std::vector<int64_t> priority_order;

@@ -156,10 +156,25 @@ struct SimulatedSequence {
 /// Trajectory, IMU, ground truth, frame stamps and landmark observations (no images).
 StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario);
 
+/// A real IMU recorded along the trajectory, for hybrid sequences (rendered images, real IMU; see
+/// vio/sim/recorded_imu.h). Stamps are on the sequence's clock (scenario.time_origin_ns + t).
+struct RecordedImu {
+  std::vector<io::ImuRecord> records;  ///< Strictly increasing stamps, at scenario.imu.rate_hz.
+  /// The biases' estimates (e.g. a groundtruth's bg, ba columns), linearly interpolated at each
+  /// sample; empty means zero biases.
+  std::vector<io::GroundTruthRecord> biases;
+
+  /// The biases at t_ns: interpolated between the neighbouring rows, clamped at the ends.
+  void BiasesAt(TimestampNs t_ns, Eigen::Vector3d* bg, Eigen::Vector3d* ba) const;
+};
+
 /// The same with a caller-supplied trajectory in place of scenario.trajectory (which is then not
 /// used): for motions the scenario kinds do not describe, e.g. the degenerate motions of the
-/// initializer tests. Its t = 0 is scenario.time_origin_ns.
-StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shared_ptr<const Trajectory> trajectory);
+/// initializer tests. Its t = 0 is scenario.time_origin_ns. With `recorded_imu`, its samples over
+/// the trajectory's span replace the simulated IMU (scenario.imu then gives only the noise written
+/// to the truth); an error when they do not cover the span or their rate is not scenario.imu.rate_hz.
+StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shared_ptr<const Trajectory> trajectory,
+                                             const RecordedImu* recorded_imu = nullptr);
 
 /// True pixel of world point p_w in `frame` (exposure pose, the camera's exact model).
 /// False when behind the camera or outside the image.
