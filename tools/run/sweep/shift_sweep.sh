@@ -128,14 +128,10 @@ done | xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _ || echo "some jobs failed 
 
 python3 - "$out" "$sequences" "$shifts" "$modes" "$seeds" "$repeats" <<'EOF'
 import csv, json, os, statistics, sys
+sys.path.insert(0, "tools/run")
+from run_summary import get
 out, sequences, shifts, modes, seeds = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4].split(), sys.argv[5].split()
 repeats = int(sys.argv[6])
-def get(d, *keys):
-    for k in keys:
-        if not isinstance(d, dict) or d.get(k) is None:
-            return None
-        d = d[k]
-    return d
 columns = ["sequence", "seed", "repeat", "shift_ms", "td_mode", "initialized", "init_data_s", "resets", "segments",
            "ate_rmse_m", "td_err_ms", "td_within_1ms_after_init_s", "td_within_1ms_after_data_start_s",
            "rot_err_deg", "trans_err_cm",

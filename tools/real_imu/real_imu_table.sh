@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# Real-IMU benchmark (issue 12): the pipeline on hybrids whose IMU is the real EuRoC IMU and whose
+# images are rendered along the real groundtruth, next to the same motions with the simulated IMU.
+#
+#   tools/real_imu/real_imu_table.sh [BUILD_DIR] [OUT_DIR]
+#
+# Renders (once; kept in SEQUENCES_DIR) with configs/sim/euroc_room_realistic.yaml (image noise,
+# blur, exposure changes), true td = 0:
+#   V1_01_real  whole V1_01: vio_sim --imu_from euroc_micro/mav0/imu0 along its vicon2gt groundtruth
+#   V1_01_sim   the same motion (knots 0.05 s) with the simulated IMU (ADIS16448 white noise + walk)
+#   V1_02_real  39 s of V1_02: --imu_from kimera_online_alignment/mav0/imu0 along gt0 (40 Hz)
+#   V1_02_sim   the same motion (knots 0.025 s) with the simulated IMU
+# A real-IMU hybrid is written on the IMU's clock (vio/sim/recorded_imu.h: the groundtruth is ~1.0 ms
+# late against the gyro and is moved onto the IMU clock), so truth.yaml's td is the true one.
+# Then, one job at a time under `nice`: vio_run at camera-stamp shifts SHIFTS_MS with no prior on
+# extrinsics or td (repeat r adds r microseconds to the shift: one run's ATE varies by 20-30 % with
+# rounding, see tools/run/sweep/shift_sweep.sh), and vio_init_bench from the platform's motion start
+# every START_EVERY_S s with a WINDOW_S window at the shifts of SHIFTS_MS. Prints the vio_run table
+# per sequence and shift with means over shifts, and the initializer table per sequence
+# (tools/init_bench/bench_table.py).
+#
+# Environment (defaults in brackets): SEQUENCES_DIR [OUT_DIR/sequences], SEQUENCES [V1_01_real
+# V1_01_sim V1_02_real V1_02_sim], SHIFTS_MS [0 100 -100], REPEATS [1], START_EVERY_S [4],
+# WINDOW_S [10], CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary exists],
+# SKIP_INIT_BENCH [0].
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+build=${1:-build}
+out=${2:-out/real_imu}
+sequences_dir=${SEQUENCES_DIR:-$out/sequences}
+sequences=${SEQUENCES:-V1_01_real V1_01_sim V1_02_real V1_02_sim}
+shifts=${SHIFTS_MS:-0 100 -100}
+repeats=${REPEATS:-1}
+start_every=${START_EVERY_S:-4}
+window=${WINDOW_S:-10}
+config=${CONFIG:-configs/euroc_mono.yaml}
+keep_runs=${KEEP_RUNS:-0}
+skip_init_bench=${SKIP_INIT_BENCH:-0}
+data=../shared/data
+scenario=configs/sim/euroc_room_realistic.yaml
+mkdir -p "$sequences_dir" "$out/runs" "$out/init"
+
+# vio_sim arguments of a sequence name.
+sim_args() {
+  local v101_gt=$data/euroc_micro/mav0/state_groundtruth_estimate0/data.csv
+  local v102_gt=$data/kimera_online_alignment/mav0/gt0/data.csv
+  case $1 in
+    V1_01_real) echo "--trajectory $v101_gt --imu_from $data/euroc_micro/mav0/imu0/data.csv" ;;
+    V1_01_sim) echo "--trajectory $v101_gt --knot_spacing_s 0.05" ;;
+    V1_02_real) echo "--trajectory $v102_gt --duration_s 38.9 --imu_from $data/kimera_online_alignment/mav0/imu0/data.csv" ;;
+    V1_02_sim) echo "--trajectory $v102_gt --duration_s 38.9 --knot_spacing_s 0.025" ;;
+    *) echo "unknown sequence '$1'" >&2; return 1 ;;
+  esac
+}
+
+for name in $sequences; do
+  root=$sequences_dir/$name
+  [[ -f $root/mav0/truth.yaml ]] && continue
+  echo "$(date -u +%H:%M:%S) rendering $name into $root" >&2
+  rm -rf "$root.partial"
+  # shellcheck disable=SC2046
+  nice -n 5 "$build/tools/sim/vio_sim" --scenario "$scenario" $(sim_args "$name") --td_ms 0 --seed 1 \
+    --out "$root.partial" > "$sequences_dir/render_$name.log" 2>&1 ||
+    { echo "render of $name failed, see $sequences_dir/render_$name.log" >&2; exit 1; }
+  mv "$root.partial" "$root"
+done
+
+for name in $sequences; do
+  for s in $shifts; do
+    for ((r = 0; r < repeats; ++r)); do
+      dir=$out/runs/${name}_${s}_r$r
+      [[ $keep_runs == 1 && -f $dir/summary.json ]] && continue
+      run_shift=$(python3 -c "print(repr($s + $r * 1e-3))")
+      rm -rf "$dir" && mkdir -p "$dir"
+      echo "$(date -u +%H:%M:%S) vio_run $name shift $run_shift ms" >&2
+      nice -n 5 "$build/tools/run/vio_run" --dataset "$sequences_dir/$name" --out "$dir" --config "$config" \
+        --time_shift_ms "$run_shift" > "$dir/stdout.log" 2> "$dir/vio_run.log" ||
+        echo "vio_run $name $run_shift failed, see $dir/vio_run.log" >&2
+    done
+  done
+done
+
+if [[ $skip_init_bench != 1 ]]; then
+  for name in $sequences; do
+    dir=$out/init/$name
+    [[ $keep_runs == 1 && -f $dir/summary.json ]] && continue
+    first=$(python3 tools/real_imu/real_imu_table.py motion_start "$sequences_dir/$name")
+    echo "$(date -u +%H:%M:%S) vio_init_bench $name from $first s" >&2
+    nice -n 5 "$build/tools/init_bench/vio_init_bench" --dataset "$sequences_dir/$name" \
+      --time_shifts_ms "$(echo $shifts | tr ' ' ',')" --first_start_s "$first" --start_every_s "$start_every" \
+      --window_s "$window" --config "$config" --out "$dir" > "$out/init/$name.log" 2>&1 ||
+      echo "vio_init_bench $name failed, see $out/init/$name.log" >&2
+  done
+fi
+
+python3 tools/real_imu/real_imu_table.py runs "$out" "$sequences_dir" "$sequences" "$shifts" "$repeats"
+if [[ $skip_init_bench != 1 ]]; then
+  for name in $sequences; do
+    echo
+    echo "vio_init_bench $name (starts every $start_every s from the motion start, $window s window):"
+    echo
+    python3 tools/init_bench/bench_table.py "$out/init/$name/summary.json" "$out/init/$name/runs.csv" || true
+  done
+fi
