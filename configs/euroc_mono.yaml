@@ -153,3 +153,14 @@ backend:
     max_velocity_jump_m_s: 2.0
     max_imu_gap_s: 0.05              # longer gaps between IMU samples fail
     max_imu_buffer_s: 30.0           # IMU kept before Start()
+
+# Noise the initializer and the estimator assume (vio::ImuNoiseScale): the IMU's sensor.yaml densities
+# times these factors. A datasheet describes the sensor at rest; on a multirotor, rotor vibration and
+# errors the white-noise model lacks make the error over a preintegration interval larger (on the real
+# EuRoC V1_01 IMU about 10x the accelerometer's and 8x the gyroscope's density over 0.1-1 s, see
+# vio_sim --imu_residuals).
+imu:
+  gyro_noise_density_scale: 1.0
+  gyro_random_walk_scale: 1.0
+  accel_noise_density_scale: 1.0
+  accel_random_walk_scale: 1.0

@@ -154,7 +154,7 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
 
   InitializerSensors init_sensors;
   init_sensors.focal_length_px = tracker->focal_length_px();
-  init_sensors.imu_noise = sensors.imu_noise;
+  init_sensors.imu_noise = options.imu_noise_scale.Apply(sensors.imu_noise);
   init_sensors.T_b_c = sensors.camera.T_b_c;
   init_sensors.td = sensors.camera.td;
   StatusOr<Initializer> initializer = Initializer::Create(options.initializer, init_sensors);
@@ -162,7 +162,7 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
 
   EstimatorSensors estimator_sensors;
   estimator_sensors.focal_length_px = tracker->focal_length_px();
-  estimator_sensors.imu_noise = sensors.imu_noise;
+  estimator_sensors.imu_noise = init_sensors.imu_noise;
   StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options.backend, estimator_sensors);
   if (!estimator.ok()) return estimator.status();
 

@@ -1,11 +1,35 @@
 #include "vio/backend/pipeline_options.h"
 
+#include <cmath>
+#include <string>
+#include <utility>
+
 namespace vio {
+
+ImuNoise ImuNoiseScale::Apply(const ImuNoise& datasheet) const {
+  ImuNoise n = datasheet;
+  n.gyro_noise_density *= gyro_noise_density;
+  n.gyro_random_walk *= gyro_random_walk;
+  n.accel_noise_density *= accel_noise_density;
+  n.accel_random_walk *= accel_random_walk;
+  return n;
+}
+
+Status ImuNoiseScale::Validate() const {
+  for (const auto& [field, value] : {std::pair<const char*, double>{"gyro_noise_density_scale", gyro_noise_density},
+                                     {"gyro_random_walk_scale", gyro_random_walk},
+                                     {"accel_noise_density_scale", accel_noise_density},
+                                     {"accel_random_walk_scale", accel_random_walk}}) {
+    if (!(std::isfinite(value) && value > 0.0)) return Status::Error(std::string(field) + ": must be finite and > 0");
+  }
+  return Status::Ok();
+}
 
 Status PipelineOptions::Validate() const {
   if (Status s = frontend.Validate(); !s.ok()) return Status::Error("frontend: " + s.message());
   if (Status s = initializer.Validate(); !s.ok()) return Status::Error("initializer: " + s.message());
   if (Status s = backend.Validate(); !s.ok()) return Status::Error("backend: " + s.message());
+  if (Status s = imu_noise_scale.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
   return Status::Ok();
 }
 

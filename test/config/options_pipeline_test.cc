@@ -28,7 +28,7 @@ TEST(OptionsPipeline, ShippedConfigSetsEveryFieldExplicitly) {
   // Every parameter has its documented default in configs/: the file names every key the code has.
   const YAML::Node shipped = LoadYamlFile(kShippedConfig).value();
   const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
-  for (const char* section : {"frontend", "initializer", "backend"}) {
+  for (const char* section : {"frontend", "initializer", "backend", "imu"}) {
     ASSERT_TRUE(shipped[section]) << section;
     for (const auto& key : all[section]) {
       const std::string name = key.first.as<std::string>();
@@ -70,6 +70,37 @@ TEST(OptionsPipeline, ValuesOverrideDefaults) {
   const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
   ASSERT_TRUE(options.ok()) << options.status().message();
   EXPECT_EQ(options->frontend.max_features, 120);
+}
+
+TEST(OptionsPipeline, ImuNoiseScaleMultipliesTheSensorDensities) {
+  const std::string path =
+      WriteConfig("pipeline_imu", "imu:\n  gyro_noise_density_scale: 8\n  accel_noise_density_scale: 10\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  const ImuNoise datasheet;
+  const ImuNoise assumed = options->imu_noise_scale.Apply(datasheet);
+  EXPECT_DOUBLE_EQ(assumed.gyro_noise_density, 8.0 * datasheet.gyro_noise_density);
+  EXPECT_DOUBLE_EQ(assumed.accel_noise_density, 10.0 * datasheet.accel_noise_density);
+  EXPECT_DOUBLE_EQ(assumed.gyro_random_walk, datasheet.gyro_random_walk);
+  EXPECT_DOUBLE_EQ(assumed.accel_random_walk, datasheet.accel_random_walk);
+
+  const std::string bad = WriteConfig("pipeline_imu_bad", "imu:\n  accel_random_walk_scale: 0\n");
+  const StatusOr<PipelineOptions> rejected = LoadPipelineOptions(bad);
+  ASSERT_FALSE(rejected.ok());
+  EXPECT_NE(rejected.status().message().find("accel_random_walk_scale"), std::string::npos)
+      << rejected.status().message();
+  const std::string unknown = WriteConfig("pipeline_imu_unknown", "imu:\n  accel_noise_scale: 2\n");
+  EXPECT_FALSE(LoadPipelineOptions(unknown).ok());
+}
+
+TEST(OptionsPipeline, RealImuPresetOnlyScalesTheImuNoise) {
+  const StatusOr<PipelineOptions> preset = LoadPipelineOptions(std::string(VIO_CONFIGS_DIR) + "/euroc_mono_real_imu.yaml");
+  ASSERT_TRUE(preset.ok()) << preset.status().message();
+  EXPECT_GT(preset->imu_noise_scale.accel_noise_density, 1.0);
+  EXPECT_GT(preset->imu_noise_scale.gyro_noise_density, 1.0);
+  PipelineOptions same = *preset;
+  same.imu_noise_scale = PipelineOptions().imu_noise_scale;
+  EXPECT_EQ(YAML::Dump(PipelineOptionsToYaml(same)), YAML::Dump(PipelineOptionsToYaml(PipelineOptions())));
 }
 
 }  // namespace

@@ -119,14 +119,15 @@ vio::StatusOr<TrackedSequence> TrackSequence(const vio::io::EurocDataset& data, 
 }
 
 Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, const vio::sim::CameraTruth& truth,
-            const vio::InitializerOptions& initializer, const std::string& name, double shift_s, double start_s) {
+            const vio::InitializerOptions& initializer, const vio::ImuNoiseScale& noise_scale, const std::string& name,
+            double shift_s, double start_s) {
   Row row;
   row.dataset = name;
   row.shift_ms = shift_s * 1e3;
   row.start_s = start_s;
   vio::InitializerSensors sensors;
   sensors.focal_length_px = tracked.focal_length_px;
-  sensors.imu_noise = data.calibration().imu.noise;
+  sensors.imu_noise = noise_scale.Apply(data.calibration().imu.noise);
   vio::InitializerOptions options = initializer;
   options.convergence.max_data_time_s = FLAGS_window_s;
   vio::StatusOr<vio::Initializer> init = vio::Initializer::Create(options, sensors);
@@ -283,7 +284,7 @@ int main(int argc, char** argv) {
       // Only starts with a whole window of data left: a run cut short by the end of the sequence
       // says nothing about the initializer.
       for (double start = FLAGS_first_start_s; start + FLAGS_window_s <= duration + 1e-9; start += FLAGS_start_every_s) {
-        rows.push_back(RunOnce(*data, *tracked, *truth, config->initializer, root, shift_ms * 1e-3, start));
+        rows.push_back(RunOnce(*data, *tracked, *truth, config->initializer, config->imu_noise_scale, root, shift_ms * 1e-3, start));
         const Row& r = rows.back();
         LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason
                   << (r.success ? " success" : "") << " after " << r.data_s << " s, " << r.attempts

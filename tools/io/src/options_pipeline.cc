@@ -1,5 +1,8 @@
 #include "vio/io/options_pipeline.h"
 
+#include <string>
+#include <vector>
+
 #include "vio/io/options_backend.h"
 #include "vio/io/options_frontend.h"
 #include "vio/io/options_initializer.h"
@@ -10,14 +13,40 @@ namespace {
 constexpr const char* kFrontend = "frontend";
 constexpr const char* kInitializer = "initializer";
 constexpr const char* kBackend = "backend";
+constexpr const char* kImu = "imu";
+
+// One table drives reading and writing of the imu: section.
+template <typename Visitor>
+void VisitFields(ImuNoiseScale* o, Visitor&& visit) {
+  visit("gyro_noise_density_scale", &o->gyro_noise_density);
+  visit("gyro_random_walk_scale", &o->gyro_random_walk);
+  visit("accel_noise_density_scale", &o->accel_noise_density);
+  visit("accel_random_walk_scale", &o->accel_random_walk);
+}
+
+Status ReadImuNoiseScale(const YamlReader& reader, ImuNoiseScale* options) {
+  ImuNoiseScale result = *options;
+  std::vector<std::string> known;
+  Status status = Status::Ok();
+  VisitFields(&result, [&](const char* key, double* field) {
+    known.push_back(key);
+    if (status.ok()) status = reader.Get(key, field);
+  });
+  if (!status.ok()) return status;
+  if (Status s = reader.CheckKnownKeys(known); !s.ok()) return s;
+  if (Status s = result.Validate(); !s.ok()) return Status::Error(reader.source() + ": " + kImu + ": " + s.message());
+  *options = result;
+  return Status::Ok();
+}
 
 }  // namespace
 
 Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
-  if (Status s = reader.CheckKnownKeys({kFrontend, kInitializer, kBackend}); !s.ok()) return s;
+  if (Status s = reader.CheckKnownKeys({kFrontend, kInitializer, kBackend, kImu}); !s.ok()) return s;
   if (Status s = ReadFrontendOptions(reader.Child(kFrontend), &options->frontend); !s.ok()) return s;
   if (Status s = ReadInitializerOptions(reader.Child(kInitializer), &options->initializer); !s.ok()) return s;
-  return ReadBackendOptions(reader.Child(kBackend), &options->backend);
+  if (Status s = ReadBackendOptions(reader.Child(kBackend), &options->backend); !s.ok()) return s;
+  return ReadImuNoiseScale(reader.Child(kImu), &options->imu_noise_scale);
 }
 
 StatusOr<PipelineOptions> LoadPipelineOptions(const std::string& path) {
@@ -34,6 +63,10 @@ YAML::Node PipelineOptionsToYaml(const PipelineOptions& options) {
   node[kFrontend] = FrontendOptionsToYaml(options.frontend);
   node[kInitializer] = InitializerOptionsToYaml(options.initializer);
   node[kBackend] = BackendOptionsToYaml(options.backend);
+  ImuNoiseScale scale = options.imu_noise_scale;
+  YAML::Node imu(YAML::NodeType::Map);
+  VisitFields(&scale, [&](const char* key, double* field) { imu[key] = *field; });
+  node[kImu] = imu;
   return node;
 }
 

@@ -1,0 +1,17 @@
+# configs/euroc_mono.yaml for a real multirotor IMU (EuRoC's MAV): every key not written here keeps
+# the default of configs/euroc_mono.yaml (absent keys are the code defaults).
+#   vio_run --dataset V1_01_easy --out /tmp/run --config configs/euroc_mono_real_imu.yaml
+#
+# The datasheet densities in a sensor.yaml describe the IMU at rest. On EuRoC's MAV, rotor vibration
+# (0.5-1.1 m/s^2 per accelerometer axis, mostly at 50-100 Hz) and errors the white-noise model lacks
+# make the open-loop error over 0.1-1 s that of white noise at 9-11x the accelerometer's and 8-10x
+# the gyroscope's datasheet density (real V1_01 IMU against its groundtruth, vio_sim --imu_residuals).
+# Weighted at the datasheet values, the IMU factors overrule the camera and bias the extrinsic
+# rotation (0.45 deg on the real-IMU V1_02 hybrid, 0.16 deg with these factors; ATE 0.077 -> 0.047 m,
+# tools/real_imu/real_imu_table.sh). On the simulated IMU (datasheet white noise) they cost accuracy
+# instead (V1_02 twin ATE 0.006 -> 0.016 m), hence not the default.
+imu:
+  gyro_noise_density_scale: 8.0
+  gyro_random_walk_scale: 1.0
+  accel_noise_density_scale: 10.0
+  accel_random_walk_scale: 1.0
