@@ -10,6 +10,15 @@
 # rotation (0.45 deg on the real-IMU V1_02 hybrid, 0.16 deg with these factors; ATE 0.077 -> 0.047 m,
 # tools/real_imu/real_imu_table.sh). On the simulated IMU (datasheet white noise) they cost accuracy
 # instead (V1_02 twin ATE 0.006 -> 0.016 m), hence not the default.
+#
+# Keyframes 35 px apart and attempts from 8 of them (default 50 px, 10) bring the initialization from
+# 3.9 to 2.9 s after the motion starts on the real-IMU V1_02 hybrid (simulated-IMU twin: 3.4 -> 2.4 s,
+# ATE 0.0071 -> 0.0062 m, so these two could become the defaults once the whole test suite agrees).
+initializer:
+  keyframes:
+    min_parallax_px: 35.0
+    min_keyframes: 8
+
 imu:
   gyro_noise_density_scale: 8.0
   gyro_random_walk_scale: 1.0
