@@ -19,10 +19,15 @@
 # per sequence and shift with means over shifts, and the initializer table per sequence
 # (tools/init_bench/bench_table.py).
 #
+# A run's success needs the extrinsic translation within MAX_TRANS_ERR_M: 0.1 m, not vio_init_bench's
+# 0.05 m, because on these hybrids the camera position the data supports is about 5 cm from the
+# rendered T_b_c (issue 12: this project and OpenVINS agree with each other within 1 cm there), so
+# only rotation, td, scale and gravity are judged as usual.
+#
 # Environment (defaults in brackets): SEQUENCES_DIR [OUT_DIR/sequences], SEQUENCES [V1_01_real
 # V1_01_sim V1_02_real V1_02_sim], SHIFTS_MS [0 100 -100], REPEATS [1], START_EVERY_S [4],
 # WINDOW_S [10], CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary exists],
-# SKIP_INIT_BENCH [0].
+# SKIP_INIT_BENCH [0], MAX_TRANS_ERR_M [0.1].
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-build}
@@ -36,6 +41,7 @@ window=${WINDOW_S:-10}
 config=${CONFIG:-configs/euroc_mono.yaml}
 keep_runs=${KEEP_RUNS:-0}
 skip_init_bench=${SKIP_INIT_BENCH:-0}
+max_trans_err=${MAX_TRANS_ERR_M:-0.1}
 data=../shared/data
 scenario=configs/sim/euroc_room_realistic.yaml
 mkdir -p "$sequences_dir" "$out/runs" "$out/init"
@@ -88,7 +94,8 @@ if [[ $skip_init_bench != 1 ]]; then
     echo "$(date -u +%H:%M:%S) vio_init_bench $name from $first s" >&2
     nice -n 5 "$build/tools/init_bench/vio_init_bench" --dataset "$sequences_dir/$name" \
       --time_shifts_ms "$(echo $shifts | tr ' ' ',')" --first_start_s "$first" --start_every_s "$start_every" \
-      --window_s "$window" --config "$config" --out "$dir" > "$out/init/$name.log" 2>&1 ||
+      --window_s "$window" --max_trans_err_m "$max_trans_err" --config "$config" --out "$dir" \
+      > "$out/init/$name.log" 2>&1 ||
       echo "vio_init_bench $name failed, see $out/init/$name.log" >&2
   done
 fi
