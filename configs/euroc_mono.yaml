@@ -89,6 +89,7 @@ initializer:
     max_scale_relative_sigma: 0.02
     max_accel_bias: 0.5
     camera_position_sigma_relative: 0.001  # SfM position noise relative to the window extent
+    accel_bias_prior_sigma: 0.0       # m/s^2 per axis, zero-mean prior on ba in stage 3 (0 = none)
   convergence:
     stable_attempts: 2             # consecutive accepted attempts that must agree
     max_rotation_change_deg: 0.3

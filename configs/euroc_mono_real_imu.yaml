@@ -14,10 +14,21 @@
 # Keyframes 35 px apart and attempts from 8 of them (default 50 px, 10) bring the initialization from
 # 3.9 to 2.9 s after the motion starts on the real-IMU V1_02 hybrid (simulated-IMU twin: 3.4 -> 2.4 s,
 # ATE 0.0071 -> 0.0062 m, so these two could become the defaults once the whole test suite agrees).
+#
+# The lever arm p_b_c is weakly observable from a few seconds of gentle flight: its sigma on the
+# real-IMU V1_01 hybrid stays at 2.3-3.7 cm, above the default 2 cm gate, for 13-18 s after the motion
+# starts (initialized after 22.7-23.7 s of data). The estimator refines p_b_c online from the
+# initializer's covariance, so the gate is 5 cm here (V1_01: initialized after 9.1-13.2 s).
+# Gravity and the accelerometer bias trade off over the 2 s a moving start gives (1 deg of tilt is
+# 0.17 m/s^2): a zero-mean 0.1 m/s^2 prior on the bias (EuRoC's is ~0.1) brings the initializer's
+# median gravity error on the real-IMU V1_02 hybrid from 1.07 to 0.76 deg (vio_init_bench).
 initializer:
   keyframes:
     min_parallax_px: 35.0
     min_keyframes: 8
+  inertial:
+    max_translation_sigma_m: 0.05
+    accel_bias_prior_sigma: 0.1
 
 imu:
   gyro_noise_density_scale: 8.0

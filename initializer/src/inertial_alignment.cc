@@ -253,6 +253,14 @@ InertialAlignmentResult RefineScaleGravityTranslation(const InertialAlignmentInp
       prior.sigma = options.gravity_magnitude * input.gravity_prior_sigma_rad;
       priors.push_back(prior);
     }
+    if (options.accel_bias_prior_sigma > 0.0) {
+      TripletRows prior;
+      prior.A = Eigen::MatrixXd::Zero(3, n);
+      prior.A.block<3, 3>(0, 3).setIdentity();
+      prior.b.setZero();
+      prior.sigma = options.accel_bias_prior_sigma;
+      priors.push_back(prior);
+    }
     const WeightedSolution solution = SolveRobust(rows, triplets, priors, n, extent, options);
     scale = solution.x(0);
     const Eigen::Vector3d dth(solution.x(1), solution.x(2), 0.0);

@@ -133,7 +133,8 @@ Status InertialAlignmentOptions::Validate() const {
                Positive("max_translation_sigma_m", max_translation_sigma_m),
                Positive("max_scale_relative_sigma", max_scale_relative_sigma),
                Positive("max_accel_bias", max_accel_bias),
-               NonNegative("camera_position_sigma_relative", camera_position_sigma_relative));
+               NonNegative("camera_position_sigma_relative", camera_position_sigma_relative),
+               NonNegative("accel_bias_prior_sigma", accel_bias_prior_sigma));
 }
 
 Status ConvergenceOptions::Validate() const {

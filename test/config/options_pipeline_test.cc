@@ -93,15 +93,17 @@ TEST(OptionsPipeline, ImuNoiseScaleMultipliesTheSensorDensities) {
   EXPECT_FALSE(LoadPipelineOptions(unknown).ok());
 }
 
-TEST(OptionsPipeline, RealImuPresetScalesTheImuNoiseAndKeyframesSooner) {
+TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesAndInertialGates) {
   const StatusOr<PipelineOptions> preset = LoadPipelineOptions(std::string(VIO_CONFIGS_DIR) + "/euroc_mono_real_imu.yaml");
   ASSERT_TRUE(preset.ok()) << preset.status().message();
   EXPECT_GT(preset->imu_noise_scale.accel_noise_density, 1.0);
   EXPECT_GT(preset->imu_noise_scale.gyro_noise_density, 1.0);
+  EXPECT_GT(preset->initializer.inertial.accel_bias_prior_sigma, 0.0);
   PipelineOptions same = *preset;
   EXPECT_LT(preset->initializer.keyframes.min_parallax_px, PipelineOptions().initializer.keyframes.min_parallax_px);
   same.imu_noise_scale = PipelineOptions().imu_noise_scale;
   same.initializer.keyframes = PipelineOptions().initializer.keyframes;
+  same.initializer.inertial = PipelineOptions().initializer.inertial;
   EXPECT_EQ(YAML::Dump(PipelineOptionsToYaml(same)), YAML::Dump(PipelineOptionsToYaml(PipelineOptions())));
 }
 

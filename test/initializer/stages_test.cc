@@ -202,6 +202,16 @@ TEST(LinearRotation, RotationAboutOneAxisHasNoExcitation) {
   EXPECT_LT(r.excitation, 1e-6);
 }
 
+/// Stages 2 and 3's input from stage 1's result and the keyframes' preintegrations (kept alive by the caller).
+InertialAlignmentInput AlignmentInput(const std::vector<CameraKeyframe>& kfs, const std::vector<ImuPreintegration>& pims,
+                                      const GyroAlignmentResult& g) {
+  InertialAlignmentInput input;
+  input.keyframes = &kfs;
+  input.preintegrations = &pims;
+  input.q_b_c = g.q_b_c;
+  return input;
+}
+
 struct StageCase {
   double td;
   uint64_t seed;
@@ -247,10 +257,7 @@ TEST_P(StagesOnTruePoses, RecoverCalibrationScaleAndGravity) {
   StatusOr<std::vector<ImuPreintegration>> pims =
       PreintegrateKeyframes(kfs, imu, g.td, seq.truth.imu.noise, g.bg, Eigen::Vector3d::Zero());
   ASSERT_TRUE(pims.ok()) << pims.status().message();
-  InertialAlignmentInput input;
-  input.keyframes = &kfs;
-  input.preintegrations = &*pims;
-  input.q_b_c = g.q_b_c;
+  const InertialAlignmentInput input = AlignmentInput(kfs, *pims, g);
   InertialAlignmentOptions options;
   const InertialAlignmentResult s2 = SolveScaleGravityTranslation(input, options);
   ASSERT_EQ(s2.failure, InitFailure::kNone) << s2.message;
@@ -281,6 +288,39 @@ TEST_P(StagesOnTruePoses, RecoverCalibrationScaleAndGravity) {
     max_speed_err = std::max(max_speed_err, std::abs(v[k].norm() - true_speed));
   }
   EXPECT_LT(max_speed_err, 0.05);
+}
+
+// The accelerometer-bias prior of stage 3: a tight one holds ba at zero, a loose one (the real-IMU
+// preset's 0.1 m/s^2 against this sequence's |ba| of 0.14) keeps gravity as accurate as without it.
+TEST(StagesOnTruePoses, AccelBiasPriorPullsTheBiasToZero) {
+  const sim::SimulatedSequence seq = test::HuangSequence(0.0, 1);
+  const double sfm_scale = 0.37, start = 2.0;
+  const std::vector<CameraKeyframe> kfs =
+      test::TruthKeyframes(seq, start, 30, 6, sfm_scale, 0.02 * M_PI / 180.0, 0.001 * sfm_scale, 1);
+  const std::vector<ImuSample> imu = seq.ImuSamples();
+  const GyroAlignmentResult g = AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
+  ASSERT_EQ(g.failure, InitFailure::kNone) << g.message;
+  StatusOr<std::vector<ImuPreintegration>> pims =
+      PreintegrateKeyframes(kfs, imu, g.td, seq.truth.imu.noise, g.bg, Eigen::Vector3d::Zero());
+  ASSERT_TRUE(pims.ok()) << pims.status().message();
+  const InertialAlignmentInput input = AlignmentInput(kfs, *pims, g);
+  const Eigen::Vector3d g_true = test::TrueGravityC0(seq, start);
+  auto refine = [&](double prior_sigma) {
+    InertialAlignmentOptions options;
+    options.accel_bias_prior_sigma = prior_sigma;
+    const InertialAlignmentResult s2 = SolveScaleGravityTranslation(input, options);
+    EXPECT_EQ(s2.failure, InitFailure::kNone) << s2.message;
+    return RefineScaleGravityTranslation(input, s2, options);
+  };
+  const InertialAlignmentResult free = refine(0.0), tight = refine(1e-5), loose = refine(0.1);
+  ASSERT_EQ(free.failure, InitFailure::kNone) << free.message;
+  ASSERT_EQ(tight.failure, InitFailure::kNone) << tight.message;
+  ASSERT_EQ(loose.failure, InitFailure::kNone) << loose.message;
+  ASSERT_GT(seq.ba0.norm(), 0.1);
+  EXPECT_GT(free.ba.norm(), 0.05);
+  EXPECT_LT(tight.ba.norm(), 0.01);
+  EXPECT_LT(AngleDeg(loose.g_c0, g_true), 0.5);
+  EXPECT_LT((loose.ba - seq.ba0).norm(), (tight.ba - seq.ba0).norm());
 }
 
 INSTANTIATE_TEST_SUITE_P(Huang, StagesOnTruePoses,

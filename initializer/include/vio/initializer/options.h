@@ -123,6 +123,11 @@ struct InertialAlignmentOptions {
   double max_scale_relative_sigma = 0.02;
   /// Accelerometer-bias estimates beyond this magnitude are implausible (m/s^2).
   double max_accel_bias = 0.5;
+  /// Standard deviation (m/s^2 per axis) of a zero-mean prior on the accelerometer bias in stage 3;
+  /// 0 = none. Over the 1.5-3 s a moving start gives, gravity and the bias trade off (1 deg of
+  /// gravity tilt is 0.17 m/s^2); a real IMU's bias is known to be small, and the prior keeps the
+  /// pair from drifting together.
+  double accel_bias_prior_sigma = 0.0;
   /// Standard deviation of an up-to-scale SfM camera position relative to the window's extent
   /// (unitless); enters the triplet weights together with the IMU preintegration covariance.
   double camera_position_sigma_relative = 1e-3;
