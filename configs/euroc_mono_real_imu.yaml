@@ -19,16 +19,16 @@
 # real-IMU V1_01 hybrid stays at 2.3-3.7 cm, above the default 2 cm gate, for 13-18 s after the motion
 # starts (initialized after 22.7-23.7 s of data). The estimator refines p_b_c online from the
 # initializer's covariance, so the gate is 5 cm here (V1_01: initialized after 9.1-13.2 s).
-# Gravity and the accelerometer bias trade off over the 2 s a moving start gives (1 deg of tilt is
-# 0.17 m/s^2): a zero-mean 0.1 m/s^2 prior on the bias (EuRoC's is ~0.1) brings the initializer's
-# median gravity error on the real-IMU V1_02 hybrid from 1.07 to 0.76 deg (vio_init_bench).
+# Not set here: initializer.inertial.accel_bias_prior_sigma. A zero-mean 0.1 m/s^2 prior on the
+# accelerometer bias lowers the initializer's median gravity error on the real-IMU V1_02 hybrid
+# (1.07 -> 0.76 deg) but raises it on V1_01 (0.50 -> 0.68 deg, success 78 -> 68 %) and on the
+# simulated V1_02 twin (0.20 -> 0.80 deg, true |ba| 0.14 m/s^2): it trades gravity for bias error.
 initializer:
   keyframes:
     min_parallax_px: 35.0
     min_keyframes: 8
   inertial:
     max_translation_sigma_m: 0.05
-    accel_bias_prior_sigma: 0.1
 
 imu:
   gyro_noise_density_scale: 8.0

@@ -98,7 +98,7 @@ TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesAndInertialGates)
   ASSERT_TRUE(preset.ok()) << preset.status().message();
   EXPECT_GT(preset->imu_noise_scale.accel_noise_density, 1.0);
   EXPECT_GT(preset->imu_noise_scale.gyro_noise_density, 1.0);
-  EXPECT_GT(preset->initializer.inertial.accel_bias_prior_sigma, 0.0);
+  EXPECT_GT(preset->initializer.inertial.max_translation_sigma_m, PipelineOptions().initializer.inertial.max_translation_sigma_m);
   PipelineOptions same = *preset;
   EXPECT_LT(preset->initializer.keyframes.min_parallax_px, PipelineOptions().initializer.keyframes.min_parallax_px);
   same.imu_noise_scale = PipelineOptions().imu_noise_scale;
