@@ -38,6 +38,16 @@ def read_positions(path):
     return np.asarray(stamps), np.asarray(positions)
 
 
+def draw_top_view(ax, p_gt, p_est):
+    """Ground truth (black, its start a dot) and the aligned estimate (red) seen from above (x-y)."""
+    ax.plot(p_gt[:, 0], p_gt[:, 1], "k-", label="ground truth")
+    ax.plot(p_est[:, 0], p_est[:, 1], "r-", label="estimate (aligned)")
+    ax.plot(p_gt[0, 0], p_gt[0, 1], "ko")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--groundtruth", required=True)
@@ -57,12 +67,7 @@ def main():
 
     figure = plt.figure(figsize=(12, 7))
     top = figure.add_subplot(1, 2, 1)
-    top.plot(p_gt[:, 0], p_gt[:, 1], "k-", label="ground truth")
-    top.plot(p_est[:, 0], p_est[:, 1], "r-", label="estimate (aligned)")
-    top.plot(p_gt[0, 0], p_gt[0, 1], "ko")
-    top.set_xlabel("x [m]")
-    top.set_ylabel("y [m]")
-    top.set_aspect("equal", adjustable="datalim")
+    draw_top_view(top, p_gt, p_est)
     top.set_title("top view")
     top.legend()
     for axis, name in enumerate("xyz"):
