@@ -21,7 +21,9 @@ import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "eval"))
+TOOLS = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path[:0] = [os.path.join(TOOLS, "eval"), os.path.join(TOOLS, "init_bench")]
+import bench_table  # noqa: E402  (tools/init_bench: vio_init_bench's failures by reason)
 import plot_trajectory  # noqa: E402  (tools/eval: reads trajectories, draws the top view)
 
 # Two-sided 95 % normal quantile for the Wilson score interval.
@@ -217,6 +219,7 @@ def init_table(rows, out):
                  "ci95_low": None if math.isnan(low) else low, "ci95_high": None if math.isnan(high) else high}
         for column, source in INIT_MEDIANS:
             entry[column] = _finite_median([_float(s[source]) for s in won])
+        entry["failures"] = ", ".join(f"{k}: {v}" for k, v in sorted(bench_table.failures_by_reason(starts).items()))
         table.append(entry)
     return table
 
@@ -442,7 +445,7 @@ INIT_MEDIANS = [("time_to_init_median_s", "data_s"), ("rot_err_median_deg", "rot
                 ("scale_err_median_pct", "scale_err_pct"), ("gravity_err_median_deg", "gravity_err_deg"),
                 ("bg_err_median_rad_s", "bg_err_rad_s"), ("ba_err_median_m_s2", "ba_err_m_s2")]
 INIT_TABLE_COLUMNS = ["dataset", "config", "shift_ms", "jobs", "failed", "runs", "successes", "success_rate",
-                      "ci95_low", "ci95_high"] + [c for c, _ in INIT_MEDIANS]
+                      "ci95_low", "ci95_high"] + [c for c, _ in INIT_MEDIANS] + ["failures"]
 FAILED_COLUMNS = ["job", "dataset", "mode", "shift_ms", "repeat", "reason", "log"]
 ALL_COLUMNS = COMMON_COLUMNS + RUN_COLUMNS + INIT_COLUMNS
 PLOTS = [("ate_vs_shift", "ATE vs shift", "run"), ("calibration_convergence", "td and extrinsic convergence", "run"),

@@ -41,13 +41,19 @@ def main(summary_path, runs_path):
             fmt(s["rot_err_deg"], "{:.3f}"), fmt(s["trans_err_m"], "{:.2f}", 100.0), fmt(s["td_err_ms"], "{:.2f}"),
             fmt(s["scale_err_pct"], "{:.2f}"), fmt(s["gravity_err_deg"], "{:.3f}"),
             fmt(s.get("bg_err_rad_s"), "{:.2f}", 1e3), fmt(s.get("ba_err_m_s2"), "{:.3f}"), attempt))
+    failures = failures_by_reason(rows)
+    print("failures by reason:", failures if failures else "none")
+
+
+def failures_by_reason(rows):
+    """Count of the unsuccessful runs.csv rows by reason."""
     failures = {}
     for r in rows:
         if r["success"] != "1":
             # An initialized run that misses a success limit has no initializer reason.
             reason = "initialized_outside_success_limits" if r["reason"] == "none" else r["reason"]
             failures[reason] = failures.get(reason, 0) + 1
-    print("failures by reason:", failures if failures else "none")
+    return failures
 
 
 if __name__ == "__main__":
