@@ -12,7 +12,6 @@ x_real_time).
 import base64
 import csv
 import html
-import io
 import json
 import math
 import os
@@ -48,7 +47,7 @@ def _get(d, *keys):
     return d
 
 
-def _read_json(path):
+def read_json(path):
     try:
         with open(path, encoding="utf-8") as f:
             return json.load(f)
@@ -67,7 +66,7 @@ def _unfinished_reason(out, job_dir):
 
 
 def _run_figures(out_dir):
-    s = _read_json(os.path.join(out_dir, "summary.json"))
+    s = read_json(os.path.join(out_dir, "summary.json"))
     if s is None:
         return {}, "no summary.json"
     ev = s.get("evaluation") or {}
@@ -132,10 +131,10 @@ def collect_rows(plan, out):
         row.update(job=job["id"], dataset=job["dataset"], seed=job["seed"], mode=job["mode"], backend=job["backend"],
                    config=job["config"], shift_ms=job["shift_ms"], repeat=job["repeat"],
                    applied_shift_ms=job["applied_shift_ms"], log=os.path.join(job_dir, "stderr.log"))
-        result = _read_json(os.path.join(out, job_dir, "result.json"))
+        result = read_json(os.path.join(out, job_dir, "result.json"))
         if result is None:
             render = next((r for r in plan["renders"] if r["id"] == job["render"]), None)
-            render_result = _read_json(os.path.join(out, "renders", render["id"], "result.json")) if render else None
+            render_result = read_json(os.path.join(out, "renders", render["id"], "result.json")) if render else None
             if render_result is not None and render_result["status"] == "failed":
                 reason = "render {} failed: {}".format(render["id"], render_result["reason"])
             else:
@@ -313,7 +312,7 @@ def _rotation_angle_deg(q_xyzw, truth_xyzw):
 
 def _calibration_series(out_dir):
     """(time since initialization s, td error ms, rotation error deg, translation error cm) of one run."""
-    s = _read_json(os.path.join(out_dir, "summary.json"))
+    s = read_json(os.path.join(out_dir, "summary.json"))
     path = os.path.join(out_dir, "calibration.csv")
     if s is None or not os.path.exists(path):
         return None
@@ -328,7 +327,7 @@ def _calibration_series(out_dir):
     return t, td, rot, trans
 
 
-def plot_calibration(plt, plan, rows, out, stem):
+def plot_calibration(plt, rows, out, stem):
     run_rows = [r for r in rows if r["mode"] == "run" and r["status"] == "ok"]
     datasets = sorted({r["dataset"] for r in run_rows})
     shifts = sorted({r["shift_ms"] for r in run_rows})
@@ -522,7 +521,7 @@ def write_report(out):
     plots = set()
     if tables["run_by_shift"]:
         plot_ate_vs_shift(plt, rows, tables["run_by_shift"], stem("ate_vs_shift"))
-        plot_calibration(plt, plan, rows, out, stem("calibration_convergence"))
+        plot_calibration(plt, rows, out, stem("calibration_convergence"))
         plot_trajectories(plt, plan, rows, out, stem("trajectories"))
         plots |= {"ate_vs_shift", "calibration_convergence", "trajectories"}
     if tables["init_by_shift"]:

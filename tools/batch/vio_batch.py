@@ -83,7 +83,7 @@ class Progress:
             result_t = self._mtime(os.path.join(d, "result.json"))
             started_t = self._mtime(os.path.join(d, "started"))
             if result_t is not None and (started_t is None or result_t >= started_t):
-                status = (report._read_json(os.path.join(d, "result.json")) or {}).get("status")
+                status = (report.read_json(os.path.join(d, "result.json")) or {}).get("status")
                 done += status == "ok"
                 failed += status != "ok"
                 finished_now += result_t >= self.since
