@@ -10,8 +10,8 @@
 # wall-clock columns aside. Needs root. Writes /etc/slurm/slurm.conf (the previous one is kept as
 # slurm.conf.before-vio) and logs into OUT_DIR/slurm/.
 set -euo pipefail
+spec=$(realpath "$1") out=$(realpath -m "$2") local_out=${3:+$(realpath "$3")}
 cd "$(dirname "$0")/../../.."
-spec=$1 out=$2 local_out=${3:-}
 [ "$(id -u)" -eq 0 ] || { echo "local_slurm.sh: needs root (installs packages, starts daemons)" >&2; exit 1; }
 
 scripts/install_debian_packages.sh slurm-wlm munge
