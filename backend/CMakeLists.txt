@@ -1,2 +1,7 @@
-file(GLOB SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
-vio_add_library(backend SOURCES ${SOURCES} PUBLIC_DEPS vio_core frontend initializer Ceres::ceres)
+# Everything after the frontend. Each estimator is its own target and depends on vio_core and
+# Ceres only; the pipeline composes frontend, initializer and an estimator.
+#   window/    the sliding-window estimator (target backend_window)
+#   msckf/     the MSCKF to come (see msckf/README.md; not built yet)
+#   pipeline/  VioPipeline and PipelineOptions (target backend_pipeline)
+add_subdirectory(window)
+add_subdirectory(pipeline)

@@ -7,4 +7,4 @@ vio_add_library(vio_io SOURCES ${IO_SOURCES} PUBLIC_DEPS vio_core yaml-cpp ${Ope
 # YAML mapping of each module's options (vio/io/options_<module>.h): kept apart so that reading a
 # dataset does not pull in the estimator modules.
 file(GLOB OPTIONS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/options_*.cc)
-vio_add_library(vio_options SOURCES ${OPTIONS_SOURCES} PUBLIC_DEPS vio_io frontend initializer backend)
+vio_add_library(vio_options SOURCES ${OPTIONS_SOURCES} PUBLIC_DEPS vio_io frontend initializer backend_pipeline)

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../backend/src/reprojection_transfer.h"
+#include "../../../backend/window/src/reprojection_transfer.h"
 #include "factor_test_util.h"
 #include "jacobian_check.h"
 #include "vio/backend/parameter_blocks.h"

@@ -4,7 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include "../../backend/src/estimator_types.h"
+#include "../../../backend/window/src/estimator_types.h"
 #include "manifold_test_util.h"
 #include "vio/core/so3.h"
 

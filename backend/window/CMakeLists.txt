@@ -1,0 +1,2 @@
+file(GLOB SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+vio_add_library(backend_window SOURCES ${SOURCES} PUBLIC_DEPS vio_core frontend initializer Ceres::ceres)
