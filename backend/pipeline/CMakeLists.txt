@@ -1,2 +1,3 @@
+# VioPipeline: frontend -> initializer -> an estimator (vio::Estimator; the sliding window today).
 file(GLOB SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 vio_add_library(backend_pipeline SOURCES ${SOURCES} PUBLIC_DEPS vio_core frontend initializer backend_window)

@@ -9,6 +9,7 @@
 
 #include <glog/logging.h>
 
+#include "vio/backend/estimator.h"
 #include "vio/core/so3.h"
 #include "vio/core/time.h"
 
@@ -67,6 +68,14 @@ EstimatorFrameOutput FromInitEstimate(const InitEstimate& estimate) {
   return out;
 }
 
+/// The backend of the pipeline: the sliding window, the one estimator there is. A second backend
+/// (backend/msckf) adds its options to PipelineOptions and its choice here.
+StatusOr<std::unique_ptr<Estimator>> MakeEstimator(const PipelineOptions& options, const EstimatorSensors& sensors) {
+  StatusOr<SlidingWindowEstimator> window = SlidingWindowEstimator::Create(options.backend, sensors);
+  if (!window.ok()) return window.status();
+  return std::unique_ptr<Estimator>(std::make_unique<SlidingWindowEstimator>(std::move(window).value()));
+}
+
 }  // namespace
 
 std::string ToString(PipelineStage stage) {
@@ -100,7 +109,7 @@ struct VioPipeline::Impl {
   };
 
   Impl(const PipelineOptions& options_in, const PipelineSensors& sensors_in, FeatureTracker tracker_in,
-       Initializer initializer_in, SlidingWindowEstimator estimator_in)
+       Initializer initializer_in, std::unique_ptr<Estimator> estimator_in)
       : options(options_in),
         sensors(sensors_in),
         tracker(std::move(tracker_in)),
@@ -127,7 +136,8 @@ struct VioPipeline::Impl {
   PipelineSensors sensors;
   FeatureTracker tracker;
   Initializer initializer;
-  SlidingWindowEstimator estimator;
+  /// The backend: the sliding window today (MakeEstimator), any vio::Estimator.
+  std::unique_ptr<Estimator> estimator;
 
   bool tracking = false;
   std::deque<Pending> queue;
@@ -163,7 +173,7 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
   EstimatorSensors estimator_sensors;
   estimator_sensors.focal_length_px = tracker->focal_length_px();
   estimator_sensors.imu_noise = sensors.imu_noise;
-  StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options.backend, estimator_sensors);
+  StatusOr<std::unique_ptr<Estimator>> estimator = MakeEstimator(options, estimator_sensors);
   if (!estimator.ok()) return estimator.status();
 
   return VioPipeline(std::make_unique<Impl>(options, sensors, std::move(tracker).value(),
@@ -187,7 +197,7 @@ Status VioPipeline::AddImu(const ImuSample& sample) {
                          SecondsText(p.imu.back().t) + " s)");
   }
   p.imu.push_back(sample);
-  const Status forwarded = p.tracking ? p.estimator.AddImu(sample) : p.initializer.AddImu(sample);
+  const Status forwarded = p.tracking ? p.estimator->AddImu(sample) : p.initializer.AddImu(sample);
   if (!forwarded.ok()) LOG(WARNING) << (p.tracking ? "estimator: " : "initializer: ") << forwarded.message();
   p.TrimImu();
   p.ProcessReady(false);
@@ -217,7 +227,7 @@ std::vector<PipelineFrameOutput> VioPipeline::TakeOutputs() {
 }
 
 bool VioPipeline::tracking() const { return impl_->tracking; }
-const std::optional<PropagatedState>& VioPipeline::propagated() const { return impl_->estimator.propagated(); }
+const std::optional<PropagatedState>& VioPipeline::propagated() const { return impl_->estimator->propagated(); }
 const InitResult& VioPipeline::init_result() const { return impl_->initializer.result(); }
 const PipelineStats& VioPipeline::stats() const { return impl_->stats; }
 
@@ -243,7 +253,7 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
 }
 
 double VioPipeline::Impl::RequiredImuTime(double t_cam) const {
-  if (tracking) return estimator.RequiredImuTime(t_cam);
+  if (tracking) return estimator->RequiredImuTime(t_cam);
   const double td_bound = options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
   return CameraToImuTime(t_cam, sensors.camera.td) + td_bound;
 }
@@ -345,11 +355,11 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
       later.push_back(&f);
     }
   }
-  estimator.Reset();
+  estimator->Reset();
   for (const ImuSample& s : imu) {
-    if (Status st = estimator.AddImu(s); !st.ok()) LOG(WARNING) << "hand-over: estimator: " << st.message();
+    if (Status st = estimator->AddImu(s); !st.ok()) LOG(WARNING) << "hand-over: estimator: " << st.message();
   }
-  const Status started = estimator.Start(estimate, window);
+  const Status started = estimator->Start(estimate, window);
   if (!started.ok()) {
     out->times.estimator_ms = MsSince(start);
     out->message = "hand-over failed: " + started.message();
@@ -362,7 +372,7 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
   ++stats.initializations;
   // Frames the initializer saw after its newest keyframe continue the estimator's window.
   for (const TrackedFrame* f : later) {
-    if (StatusOr<EstimatorFrameOutput> r = estimator.AddFrame(*f); !r.ok()) {
+    if (StatusOr<EstimatorFrameOutput> r = estimator->AddFrame(*f); !r.ok()) {
       LOG(WARNING) << "hand-over: estimator rejected the frame at t_cam = " << SecondsText(f->t) << " s: "
                    << r.status().message();
     }
@@ -377,10 +387,10 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
 
 void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* out) {
   const Clock::time_point start = Clock::now();
-  StatusOr<EstimatorFrameOutput> result = estimator.AddFrame(frame);
+  StatusOr<EstimatorFrameOutput> result = estimator->AddFrame(frame);
   out->times.estimator_ms = MsSince(start);
   CopyInitState(out);
-  if (estimator.status() == EstimatorStatus::kFailed) {
+  if (estimator->status() == EstimatorStatus::kFailed) {
     RecoverFromFailure(frame, out);
     return;
   }
@@ -395,14 +405,14 @@ void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* ou
 
 void VioPipeline::Impl::RecoverFromFailure(const TrackedFrame& frame, PipelineFrameOutput* out) {
   out->stage = PipelineStage::kReset;
-  out->estimator_failure = estimator.failure();
-  out->message = estimator.failure_message().empty() ? ToString(estimator.failure()) : estimator.failure_message();
+  out->estimator_failure = estimator->failure();
+  out->message = estimator->failure_message().empty() ? ToString(estimator->failure()) : estimator->failure_message();
   LOG(WARNING) << "estimator failed at t_cam = " << SecondsText(frame.t) << " s (" << out->message
                << "); re-initializing";
   ++stats.resets;
   tracking = false;
   last_estimate.reset();
-  estimator.Reset();
+  estimator->Reset();
   RestartInitializer(frame.t);
   // The failed frame is the new initializer's first.
   const Clock::time_point start = Clock::now();

@@ -68,36 +68,6 @@ void IntegrateStep(const ImuSample& a, const ImuSample& b, const Eigen::Vector3d
 
 }  // namespace
 
-std::string ToString(EstimatorStatus status) {
-  switch (status) {
-    case EstimatorStatus::kNotStarted:
-      return "not_started";
-    case EstimatorStatus::kTracking:
-      return "tracking";
-    case EstimatorStatus::kFailed:
-      return "failed";
-  }
-  return "unknown";
-}
-
-std::string ToString(EstimatorFailure failure) {
-  switch (failure) {
-    case EstimatorFailure::kNone:
-      return "none";
-    case EstimatorFailure::kTooFewTracks:
-      return "too_few_tracks";
-    case EstimatorFailure::kImuGap:
-      return "imu_gap";
-    case EstimatorFailure::kSolverFailed:
-      return "solver_failed";
-    case EstimatorFailure::kBiasImplausible:
-      return "bias_implausible";
-    case EstimatorFailure::kStateJump:
-      return "state_jump";
-  }
-  return "unknown";
-}
-
 Status EstimatorSensors::Validate() const {
   if (!(std::isfinite(focal_length_px) && focal_length_px > 0.0)) {
     return Status::Error("estimator sensors: focal_length_px must be finite and > 0, got " +

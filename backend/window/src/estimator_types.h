@@ -14,7 +14,7 @@
 #include "vio/backend/parameter_blocks.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/se3.h"
-#include "vio/frontend/feature_tracker.h"
+#include "vio/core/tracked_frame.h"
 
 namespace vio::estimator_internal {
 

@@ -137,14 +137,6 @@ StatusOr<PriorBlockType> KeptBlockType(const ceres::Problem& problem, const doub
 
 }  // namespace
 
-Status MarginalizationOptions::Validate() const {
-  if (!(relative_eigenvalue_threshold > 0.0 && relative_eigenvalue_threshold < 1.0)) {
-    return Status::Error("marginalization.relative_eigenvalue_threshold must be in (0, 1), got " +
-                         std::to_string(relative_eigenvalue_threshold));
-  }
-  return Status::Ok();
-}
-
 StatusOr<LinearPrior> Marginalize(const ceres::Problem& problem, const std::vector<double*>& dropped,
                                   const MarginalizationOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;

@@ -50,6 +50,14 @@ StatusOr<RobustLoss> RobustLossFromString(const std::string& name) {
   return Status::Error("unknown robust loss '" + name + "' (huber | cauchy)");
 }
 
+Status MarginalizationOptions::Validate() const {
+  if (!(relative_eigenvalue_threshold > 0.0 && relative_eigenvalue_threshold < 1.0)) {
+    return Status::Error("marginalization.relative_eigenvalue_threshold must be in (0, 1), got " +
+                         std::to_string(relative_eigenvalue_threshold));
+  }
+  return Status::Ok();
+}
+
 Status EstimatorOptions::Validate() const {
   // The second-newest / third-newest keyframe test needs three states besides the oldest.
   for (const Status& s : {

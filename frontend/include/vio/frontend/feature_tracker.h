@@ -13,7 +13,6 @@
 //   * a gap larger than FrontendOptions::max_frame_gap_s: the tracks are reset (all features get
 //     new ids) and FrameStats::reset is set.
 
-#include <cstdint>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -25,44 +24,12 @@
 
 #include "vio/core/camera.h"
 #include "vio/core/status.h"
+#include "vio/core/tracked_frame.h"
 #include "vio/frontend/affine_alignment.h"
 #include "vio/frontend/corner_response.h"
 #include "vio/frontend/options.h"
 
 namespace vio {
-
-/// Unique within one tracker, never reused, increasing with the time a feature was first seen.
-using FeatureId = std::int64_t;
-
-/// One feature in one frame.
-struct FeatureObservation {
-  FeatureId id = 0;
-  /// Raw (distorted) pixel position, OpenCV convention (origin at the centre of the top-left pixel).
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
-  /// Undistorted normalized image coordinates (x/z, y/z) in the camera frame.
-  Eigen::Vector2d normalized = Eigen::Vector2d::Zero();
-  /// Frames this feature has been seen in, this one included (1 for a new feature).
-  int track_length = 1;
-  /// Velocity on the normalized image plane (1/s) from the previous frame; zero for new features.
-  Eigen::Vector2d velocity = Eigen::Vector2d::Zero();
-};
-
-/// What happened to the features of the previous frame, and how many were added.
-struct FrameStats {
-  int tracked = 0;           ///< Carried over from the previous frame (after all checks).
-  int detected = 0;          ///< New features.
-  int lost_klt = 0;          ///< LK failed, left the image, or landed in the mask.
-  int rejected_fb = 0;       ///< Failed the forward-backward check.
-  int rejected_ransac = 0;   ///< Outliers of the fundamental-matrix RANSAC.
-  int removed_crowded = 0;   ///< Converged onto an older track (closer than min_distance_px).
-  bool reset = false;        ///< Tracks were dropped (first frame or a time gap).
-};
-
-struct TrackedFrame {
-  double t = 0.0;  ///< Camera-clock time (s) of the image.
-  std::vector<FeatureObservation> features;  ///< Ordered by id.
-  FrameStats stats;
-};
 
 class FeatureTracker {
  public:

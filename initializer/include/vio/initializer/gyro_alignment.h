@@ -23,7 +23,7 @@
 
 #include "vio/core/imu.h"
 #include "vio/core/preintegration.h"
-#include "vio/frontend/feature_tracker.h"
+#include "vio/core/tracked_frame.h"
 #include "vio/initializer/options.h"
 #include "vio/initializer/sfm.h"
 #include "vio/initializer/types.h"

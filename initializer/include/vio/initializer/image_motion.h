@@ -15,7 +15,7 @@
 // residuals, but its mean over the features (a translation moves every point the same way, by
 // t / depth) stays in the field.
 
-#include "vio/frontend/feature_tracker.h"
+#include "vio/core/tracked_frame.h"
 
 namespace vio {
 

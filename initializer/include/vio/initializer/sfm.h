@@ -17,7 +17,7 @@
 
 #include <Eigen/Core>
 
-#include "vio/frontend/feature_tracker.h"
+#include "vio/core/tracked_frame.h"
 #include "vio/initializer/options.h"
 #include "vio/initializer/types.h"
 

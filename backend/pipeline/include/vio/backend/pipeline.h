@@ -1,6 +1,6 @@
 #pragma once
-// The monocular VIO pipeline: feature tracker (camera 0) -> staged initializer -> sliding-window
-// estimator, with re-initialization after an estimator failure.
+// The monocular VIO pipeline: feature tracker (camera 0) -> staged initializer -> estimator (the
+// sliding window, through vio::Estimator), with re-initialization after an estimator failure.
 //
 // Data flow. IMU samples (IMU clock, strictly increasing) and frames (camera clock, strictly
 // increasing: images through AddImage, or already tracked frames through AddTrackedFrame) may
@@ -8,12 +8,12 @@
 //   * before initialization: t_cam + td_guess + InitializerOptions::gyro.max_abs_td_s when the time
 //     offset is estimated (the exposure may lie anywhere within the initializer's |td| bound), and
 //     t_cam + td_guess when it is fixed;
-//   * while tracking: SlidingWindowEstimator::RequiredImuTime(t_cam).
+//   * while tracking: Estimator::RequiredImuTime(t_cam).
 // Queued frames are then processed in order, synchronously, inside AddImu / AddImage /
 // AddTrackedFrame. Flush() processes what is left at the end of the data.
 //
 // Stages. Frames go to the Initializer until it succeeds; the recent tracked frames are kept so
-// that the estimator starts from the initializer's window (SlidingWindowEstimator::Start). Then
+// that the estimator starts from the initializer's window (Estimator::Start). Then
 // frames go to the estimator. When the estimator fails (its named EstimatorFailure is logged), the
 // estimator and the initializer are reset and initialization starts over from the next frame; the
 // world frame of the new estimate is the new initializer's. An initializer that gives up
@@ -29,9 +29,9 @@
 
 #include <opencv2/core.hpp>
 
-#include "vio/backend/estimator.h"
 #include "vio/backend/pipeline_options.h"
 #include "vio/core/calibration.h"
+#include "vio/core/estimator_interface.h"
 #include "vio/core/imu.h"
 #include "vio/core/status.h"
 #include "vio/frontend/feature_tracker.h"
@@ -63,7 +63,7 @@ std::string ToString(PipelineStage stage);
 struct PipelineTimes {
   double frontend_ms = 0.0;     ///< FeatureTracker::Process (0 for AddTrackedFrame input).
   double initializer_ms = 0.0;  ///< Initializer::AddFrame, and the hand-over to the estimator.
-  double estimator_ms = 0.0;    ///< SlidingWindowEstimator::AddFrame (or Start at hand-over).
+  double estimator_ms = 0.0;    ///< Estimator::AddFrame (or Start at hand-over).
   double total_ms = 0.0;        ///< The whole frame, bookkeeping included.
 };
 

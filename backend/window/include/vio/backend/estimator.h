@@ -40,8 +40,6 @@
 // re-initializes). Bad input (non-finite or out-of-order samples and frames) is rejected with a
 // Status and changes nothing.
 
-#include <deque>
-#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -50,12 +48,11 @@
 #include <Eigen/Core>
 
 #include "vio/backend/options.h"
+#include "vio/core/estimator_interface.h"
 #include "vio/core/imu.h"
-#include "vio/core/preintegration.h"
-#include "vio/core/se3.h"
+#include "vio/core/init_estimate.h"
 #include "vio/core/status.h"
-#include "vio/frontend/feature_tracker.h"
-#include "vio/initializer/initializer.h"
+#include "vio/core/tracked_frame.h"
 
 namespace vio {
 
@@ -68,90 +65,43 @@ struct EstimatorSensors {
   Status Validate() const;
 };
 
-enum class EstimatorStatus { kNotStarted, kTracking, kFailed };
-/// "not_started" / "tracking" / "failed".
-std::string ToString(EstimatorStatus status);
-
-/// Why the estimator failed (kNone while tracking).
-enum class EstimatorFailure {
-  kNone,
-  kTooFewTracks,        ///< Fewer than EstimatorOptions::min_tracked_landmarks usable landmarks.
-  kImuGap,              ///< IMU gap longer than max_imu_gap_s between two states.
-  kSolverFailed,        ///< Ceres reported failure or a non-finite state.
-  kBiasImplausible,     ///< |ba| or |bg| beyond the configured bounds.
-  kStateJump,           ///< Position / rotation / velocity change between solves beyond bounds.
-};
-/// snake_case, e.g. "too_few_tracks".
-std::string ToString(EstimatorFailure failure);
-
-/// Which marginalization the last frame caused.
-enum class MarginalizationKind { kNone, kOldest, kSecondNewest };
-
-/// The estimate after one AddFrame().
-struct EstimatorFrameOutput {
-  double t_cam = 0.0;  ///< camera-clock stamp (s)
-  double t_imu = 0.0;  ///< IMU time of the state: t_cam + td_ref
-  Pose T_w_b;
-  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
-  Pose T_b_c;
-  double td = 0.0;  ///< current time-offset estimate (s)
-  MarginalizationKind marginalization = MarginalizationKind::kNone;
-  int num_landmarks = 0;          ///< landmarks in the optimization
-  int num_outliers_removed = 0;   ///< observations removed after this solve
-  int solver_iterations = 0;
-  double solve_ms = 0.0;          ///< wall-clock of ceres::Solve
-  /// Processor time of ceres::Solve (std::clock): equals solve_ms on an otherwise idle core, and
-  /// stays meaningful when other processes share the CPU.
-  double solve_cpu_ms = 0.0;
-  double marginalization_ms = 0.0;
-  double total_ms = 0.0;          ///< the whole AddFrame()
-};
-
-/// An IMU-rate propagation of the newest state (between frames).
-struct PropagatedState {
-  double t_imu = 0.0;
-  NavState state;
-};
-
-class SlidingWindowEstimator {
+class SlidingWindowEstimator final : public Estimator {
  public:
   static StatusOr<SlidingWindowEstimator> Create(const BackendOptions& options, const EstimatorSensors& sensors);
 
   SlidingWindowEstimator(SlidingWindowEstimator&&) noexcept;
   SlidingWindowEstimator& operator=(SlidingWindowEstimator&&) noexcept;
-  ~SlidingWindowEstimator();
+  ~SlidingWindowEstimator() override;
 
   /// Buffers an IMU sample: while tracking from the newest state on (preintegrations keep their own
   /// samples), before Start() the last EstimatorOptions::max_imu_buffer_s. Updates propagated()
   /// while tracking. Non-finite or not strictly increasing samples are rejected and ignored.
-  Status AddImu(const ImuSample& sample);
+  Status AddImu(const ImuSample& sample) override;
 
   /// Starts from the initializer's estimate. `frames` are the tracked frames of (at least) the
   /// estimate's keyframes, matched by time (TrackedFrame::t == KeyframeState::t_cam); the newest
   /// EstimatorOptions::window_size keyframes form the window, their landmarks come from
   /// InitEstimate::points_w. The IMU must already cover the keyframes.
-  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames);
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) override;
 
   /// Adds the next frame (after the newest state), optimizes and marginalizes. While not tracking
   /// this returns an error Status. A frame with no features is accepted (IMU only, merged into the
   /// next frame) and counts as a weak frame (EstimatorOptions::max_weak_frames). When the frame
   /// makes the estimator fail, the error Status carries failure_message() and status() is kFailed.
   /// Features must be ordered by strictly increasing id with finite coordinates and velocities.
-  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame);
+  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame) override;
 
-  EstimatorStatus status() const;
-  EstimatorFailure failure() const;
+  EstimatorStatus status() const override;
+  EstimatorFailure failure() const override;
   /// Human-readable detail of the failure (empty while tracking).
-  const std::string& failure_message() const;
+  const std::string& failure_message() const override;
   /// The newest state propagated with the IMU to the latest sample (unset unless tracking).
-  const std::optional<PropagatedState>& propagated() const;
+  const std::optional<PropagatedState>& propagated() const override;
   /// IMU time (t_cam + td) that the latest IMU sample must reach before AddFrame(t_cam).
-  double RequiredImuTime(double t_cam) const;
+  double RequiredImuTime(double t_cam) const override;
 
   /// Forgets the window, the prior and the buffered IMU (options and sensors kept).
-  void Reset();
+  void Reset() override;
 
  private:
   struct Impl;

@@ -16,18 +16,10 @@
 #include <ceres/problem.h>
 
 #include "vio/backend/linear_prior.h"
+#include "vio/backend/options.h"
 #include "vio/core/status.h"
 
 namespace vio {
-
-struct MarginalizationOptions {
-  /// Eigenvalues of the Jacobi-scaled H_mm and H* at or below this fraction of their largest
-  /// eigenvalue count as zero: excluded from the pseudo-inverse and from the prior's rows.
-  double relative_eigenvalue_threshold = 1e-10;
-
-  /// Threshold in (0, 1).
-  Status Validate() const;
-};
 
 /// Builds the prior left by dropping `dropped` from `problem` (which is not modified). Kept blocks
 /// that are constant in the problem contribute nothing and are not part of the prior; kept blocks

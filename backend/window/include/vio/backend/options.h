@@ -1,13 +1,22 @@
 #pragma once
-// Options of the backend module (YAML mapping: vio/io/options_backend.h, defaults in
-// configs/euroc_mono.yaml).
+// Options of the sliding-window backend (YAML mapping: vio/io/options_backend.h, defaults in
+// configs/euroc_mono.yaml). Plain data: no solver headers, so the YAML loader needs none.
 
 #include <string>
 
-#include "vio/backend/marginalization.h"
 #include "vio/core/status.h"
 
 namespace vio {
+
+/// Marginalization by the Schur complement (vio/backend/marginalization.h).
+struct MarginalizationOptions {
+  /// Eigenvalues of the Jacobi-scaled H_mm and H* at or below this fraction of their largest
+  /// eigenvalue count as zero: excluded from the pseudo-inverse and from the prior's rows.
+  double relative_eigenvalue_threshold = 1e-10;
+
+  /// Threshold in (0, 1).
+  Status Validate() const;
+};
 
 /// How a reprojection residual accounts for the time offset (see the two factor headers).
 enum class ReprojectionModel {

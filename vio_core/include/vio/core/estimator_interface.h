@@ -1,0 +1,98 @@
+#pragma once
+// What the pipeline (vio/backend/pipeline.h) asks of an estimator: the sliding window of
+// backend/window implements it (vio/backend/estimator.h), the MSCKF of backend/msckf will.
+// It lives in vio_core, beside the measurement (TrackedFrame) and the initializer's hand-off
+// (InitEstimate) it takes, so that an estimator target needs vio_core and its solver only.
+//
+// Contract. AddImu() in strictly increasing IMU time; Start() hands over the initializer's window
+// once the IMU covers it; then AddFrame() in strictly increasing camera time, once the IMU reaches
+// RequiredImuTime(t_cam). A failure (status() kFailed, failure() names why) holds until Reset(),
+// after which the caller re-initializes. Bad input is rejected with a Status and changes nothing.
+// No threads, no I/O, no globals; one estimator is not thread-safe.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "vio/core/imu.h"
+#include "vio/core/init_estimate.h"
+#include "vio/core/preintegration.h"
+#include "vio/core/se3.h"
+#include "vio/core/status.h"
+#include "vio/core/tracked_frame.h"
+
+namespace vio {
+
+enum class EstimatorStatus { kNotStarted, kTracking, kFailed };
+/// "not_started" / "tracking" / "failed".
+std::string ToString(EstimatorStatus status);
+
+/// Why the estimator failed (kNone while tracking).
+enum class EstimatorFailure {
+  kNone,
+  kTooFewTracks,        ///< Too few usable landmarks (e.g. EstimatorOptions::min_tracked_landmarks).
+  kImuGap,              ///< IMU gap longer than allowed between two states.
+  kSolverFailed,        ///< The solver reported failure or a non-finite state.
+  kBiasImplausible,     ///< |ba| or |bg| beyond the configured bounds.
+  kStateJump,           ///< Position / rotation / velocity change between solves beyond bounds.
+};
+/// snake_case, e.g. "too_few_tracks".
+std::string ToString(EstimatorFailure failure);
+
+/// Which marginalization the last frame caused.
+enum class MarginalizationKind { kNone, kOldest, kSecondNewest };
+
+/// The estimate after one AddFrame().
+struct EstimatorFrameOutput {
+  double t_cam = 0.0;  ///< camera-clock stamp (s)
+  double t_imu = 0.0;  ///< IMU time of the state: t_cam + td_ref
+  Pose T_w_b;
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+  Pose T_b_c;
+  double td = 0.0;  ///< current time-offset estimate (s)
+  MarginalizationKind marginalization = MarginalizationKind::kNone;
+  int num_landmarks = 0;          ///< landmarks in the optimization
+  int num_outliers_removed = 0;   ///< observations removed after this solve
+  int solver_iterations = 0;
+  double solve_ms = 0.0;          ///< wall-clock of the solve
+  /// Processor time of the solve (std::clock): equals solve_ms on an otherwise idle core, and
+  /// stays meaningful when other processes share the CPU.
+  double solve_cpu_ms = 0.0;
+  double marginalization_ms = 0.0;
+  double total_ms = 0.0;          ///< the whole AddFrame()
+};
+
+/// An IMU-rate propagation of the newest state (between frames).
+struct PropagatedState {
+  double t_imu = 0.0;
+  NavState state;
+};
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+
+  /// An IMU sample in strictly increasing time; a bad one is rejected and ignored.
+  virtual Status AddImu(const ImuSample& sample) = 0;
+  /// Starts from the initializer's estimate; `frames` hold (at least) its keyframes' tracked frames.
+  virtual Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) = 0;
+  /// The next frame; an error Status when not tracking, on bad input, or when the frame fails it.
+  virtual StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame) = 0;
+
+  virtual EstimatorStatus status() const = 0;
+  virtual EstimatorFailure failure() const = 0;
+  /// Human-readable detail of the failure (empty while tracking).
+  virtual const std::string& failure_message() const = 0;
+  /// The newest state propagated with the IMU to the latest sample (unset unless tracking).
+  virtual const std::optional<PropagatedState>& propagated() const = 0;
+  /// IMU time that the latest IMU sample must reach before AddFrame(t_cam).
+  virtual double RequiredImuTime(double t_cam) const = 0;
+  /// Forgets the state and the buffered IMU (options and sensors kept).
+  virtual void Reset() = 0;
+};
+
+}  // namespace vio
