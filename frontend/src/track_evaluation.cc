@@ -3,9 +3,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "vio/core/parallax.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
-#include "vio/frontend/parallax.h"
 
 namespace vio {
 namespace {

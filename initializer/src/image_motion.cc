@@ -7,8 +7,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "vio/core/parallax.h"
 #include "vio/core/stats.h"
-#include "vio/frontend/parallax.h"
 
 namespace vio {
 namespace {

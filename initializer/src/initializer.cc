@@ -7,10 +7,10 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "vio/core/parallax.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/so3.h"
 #include "vio/core/time.h"
-#include "vio/frontend/parallax.h"
 #include "vio/initializer/gyro_alignment.h"
 #include "vio/initializer/image_motion.h"
 #include "vio/initializer/inertial_alignment.h"

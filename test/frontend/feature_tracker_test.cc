@@ -10,9 +10,9 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include "vio/core/parallax.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
-#include "vio/frontend/parallax.h"
 
 namespace vio {
 namespace {

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "vio/core/parallax.h"
 #include "vio/core/so3.h"
-#include "vio/frontend/parallax.h"
 
 namespace vio {
 namespace {

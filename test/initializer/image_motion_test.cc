@@ -9,9 +9,9 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "vio/core/parallax.h"
 #include "vio/core/se3.h"
 #include "vio/core/so3.h"
-#include "vio/frontend/parallax.h"
 #include "vio/initializer/image_motion.h"
 
 namespace vio {

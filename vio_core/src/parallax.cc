@@ -1,4 +1,4 @@
-#include "vio/frontend/parallax.h"
+#include "vio/core/parallax.h"
 
 namespace vio {
 
