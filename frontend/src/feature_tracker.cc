@@ -57,7 +57,7 @@ StatusOr<FeatureTracker> FeatureTracker::Create(const FrontendOptions& options, 
 
 FeatureTracker::FeatureTracker(const FrontendOptions& options, std::unique_ptr<CameraModel> camera, cv::Mat mask)
     : options_(options), camera_(std::move(camera)), mask_(std::move(mask)) {
-  focal_px_ = 0.5 * (camera_->params()[0] + camera_->params()[1]);
+  focal_px_ = camera_->mean_focal_length_px();
   // Borders are excluded once here so that detection and tracking share one validity test.
   const int border = static_cast<int>(std::ceil(options_.border_px));
   if (border > 0) {

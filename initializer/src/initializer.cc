@@ -65,11 +65,7 @@ double MaxSigma(const Eigen::Matrix3d& covariance) {
 }  // namespace
 
 Status InitializerSensors::Validate() const {
-  if (!std::isfinite(focal_length_px) || focal_length_px <= 0.0) {
-    return Status::Error("sensors.focal_length_px must be finite and > 0");
-  }
-  if (!std::isfinite(td)) return Status::Error("sensors.td must be finite");
-  if (!T_b_c.p().allFinite() || !T_b_c.q().coeffs().allFinite()) return Status::Error("sensors.T_b_c is not finite");
+  if (Status s = ValidateCameras(cameras, 1, "sensors.cameras"); !s.ok()) return s;
   const Status noise = imu_noise.Validate();
   if (!noise.ok()) return Status::Error("sensors.imu_noise: " + noise.message());
   return Status::Ok();
@@ -90,7 +86,13 @@ StatusOr<Initializer> Initializer::Create(const InitializerOptions& options, con
   if (!o.ok()) return o;
   const Status s = sensors.Validate();
   if (!s.ok()) return s;
-  return Initializer(options, sensors);
+  const CameraCalibration& camera = sensors.cameras[0];
+  SensorModel model;
+  model.focal_length_px = std::move(camera.MakeModel()).value()->mean_focal_length_px();
+  model.imu_noise = sensors.imu_noise;
+  model.T_b_c = camera.T_b_c;
+  model.td = camera.td;
+  return Initializer(options, model);
 }
 
 void Initializer::Reset() { *this = Initializer(options_, sensors_); }

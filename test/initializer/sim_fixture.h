@@ -76,9 +76,11 @@ inline Eigen::Vector3d TrueGravityC0(const sim::SimulatedSequence& seq, double s
 /// Readable name of a (time offset, seed) test case for gtest, e.g. td_plus50ms_seed11.
 /// The initializer's sensors for camera 0 and the IMU of a simulated sequence.
 inline InitializerSensors SimSensors(const sim::SimulatedSequence& seq) {
-  const CameraCalibration& cam = seq.truth.cameras[0];
   InitializerSensors sensors;
-  sensors.focal_length_px = 0.5 * (cam.params[0] + cam.params[1]);
+  sensors.cameras = {seq.truth.cameras[0]};
+  // No prior: identity extrinsic guess, td guess 0.
+  sensors.cameras[0].T_b_c = Pose();
+  sensors.cameras[0].td = 0.0;
   sensors.imu_noise = seq.truth.imu.noise;
   return sensors;
 }

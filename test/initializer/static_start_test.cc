@@ -33,7 +33,9 @@ TEST(StaticStart, EurocMicroReportsStaticAndPriors) {
   StatusOr<FeatureTracker> tracker = FeatureTracker::Create(FrontendOptions(), *camera);
   ASSERT_TRUE(tracker.ok()) << tracker.status().message();
   InitializerSensors sensors;
-  sensors.focal_length_px = tracker->focal_length_px();
+  sensors.cameras = {cam};
+  sensors.cameras[0].T_b_c = Pose();  // no prior: identity extrinsic guess, td guess 0
+  sensors.cameras[0].td = 0.0;
   sensors.imu_noise = dataset->calibration().imu.noise;
   StatusOr<Initializer> init = Initializer::Create(InitializerOptions(), sensors);
   ASSERT_TRUE(init.ok()) << init.status().message();

@@ -84,7 +84,7 @@ int Main() {
   const double rss_after_sim = io::PeakRssMb();
 
   EstimatorSensors sensors;
-  sensors.focal_length_px = 0.5 * (seq->truth.cameras[0].params[0] + seq->truth.cameras[0].params[1]);
+  sensors.cameras = {seq->truth.cameras[0]};
   sensors.imu_noise = seq->truth.imu.noise;
   StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options->backend, sensors);
   if (!estimator.ok()) {

@@ -88,7 +88,6 @@ const vio::io::GroundTruthRecord* Nearest(const std::vector<vio::io::GroundTruth
 // frames (the tracks a frontend started before the run's start are what a running system has too).
 struct TrackedSequence {
   std::vector<vio::TrackedFrame> frames;
-  double focal_length_px = 0.0;
 };
 
 vio::StatusOr<TrackedSequence> TrackSequence(const vio::io::EurocDataset& data, const vio::FrontendOptions& frontend) {
@@ -98,7 +97,6 @@ vio::StatusOr<TrackedSequence> TrackSequence(const vio::io::EurocDataset& data, 
   vio::StatusOr<vio::FeatureTracker> tracker = vio::FeatureTracker::Create(frontend, **camera);
   if (!tracker.ok()) return tracker.status();
   TrackedSequence out;
-  out.focal_length_px = tracker->focal_length_px();
   for (const vio::io::ImageRecord& image : data.images(0)) {
     const cv::Mat gray = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
     if (gray.empty()) {
@@ -122,7 +120,10 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   row.shift_ms = shift_s * 1e3;
   row.start_s = start_s;
   vio::InitializerSensors sensors;
-  sensors.focal_length_px = tracked.focal_length_px;
+  // Camera 0 with no prior: identity extrinsic guess, td guess 0.
+  sensors.cameras = {data.calibration().cameras[0]};
+  sensors.cameras[0].T_b_c = vio::Pose();
+  sensors.cameras[0].td = 0.0;
   sensors.imu_noise = data.calibration().imu.noise;
   vio::InitializerOptions options = initializer;
   options.convergence.max_data_time_s = FLAGS_window_s;

@@ -347,7 +347,7 @@ Status Run() {
   if (!truth.ok()) return truth.status();
 
   vio::PipelineSensors sensors;
-  sensors.camera = dataset->calibration().cameras[0];
+  sensors.cameras = {dataset->calibration().cameras[0]};
   sensors.imu_noise = dataset->calibration().imu.noise;
   StatusOr<vio::VioPipeline> pipeline = vio::VioPipeline::Create(*options, sensors);
   if (!pipeline.ok()) return pipeline.status();

@@ -89,13 +89,7 @@ std::string ToString(PipelineStage stage) {
 }
 
 Status PipelineSensors::Validate() const {
-  if (StatusOr<std::unique_ptr<CameraModel>> model = camera.MakeModel(); !model.ok()) {
-    return Status::Error("sensors.camera: " + model.status().message());
-  }
-  if (!camera.T_b_c.p().allFinite() || !camera.T_b_c.q().coeffs().allFinite()) {
-    return Status::Error("sensors.camera.T_b_c is not finite");
-  }
-  if (!std::isfinite(camera.td)) return Status::Error("sensors.camera.td must be finite");
+  if (Status s = ValidateCameras(cameras, 1, "sensors.cameras"); !s.ok()) return s;
   if (Status s = imu_noise.Validate(); !s.ok()) return Status::Error("sensors.imu_noise: " + s.message());
   return Status::Ok();
 }
@@ -157,21 +151,19 @@ struct VioPipeline::Impl {
 StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const PipelineSensors& sensors) {
   if (Status s = options.Validate(); !s.ok()) return Status::Error("pipeline options: " + s.message());
   if (Status s = sensors.Validate(); !s.ok()) return s;
-  StatusOr<std::unique_ptr<CameraModel>> camera = sensors.camera.MakeModel();
+  StatusOr<std::unique_ptr<CameraModel>> camera = sensors.camera0().MakeModel();
   if (!camera.ok()) return camera.status();
   StatusOr<FeatureTracker> tracker = FeatureTracker::Create(options.frontend, **camera);
   if (!tracker.ok()) return tracker.status();
 
   InitializerSensors init_sensors;
-  init_sensors.focal_length_px = tracker->focal_length_px();
+  init_sensors.cameras = sensors.cameras;
   init_sensors.imu_noise = sensors.imu_noise;
-  init_sensors.T_b_c = sensors.camera.T_b_c;
-  init_sensors.td = sensors.camera.td;
   StatusOr<Initializer> initializer = Initializer::Create(options.initializer, init_sensors);
   if (!initializer.ok()) return initializer.status();
 
   EstimatorSensors estimator_sensors;
-  estimator_sensors.focal_length_px = tracker->focal_length_px();
+  estimator_sensors.cameras = sensors.cameras;
   estimator_sensors.imu_noise = sensors.imu_noise;
   StatusOr<std::unique_ptr<Estimator>> estimator = MakeEstimator(options, estimator_sensors);
   if (!estimator.ok()) return estimator.status();
@@ -255,7 +247,7 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
 double VioPipeline::Impl::RequiredImuTime(double t_cam) const {
   if (tracking) return estimator->RequiredImuTime(t_cam);
   const double td_bound = options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
-  return CameraToImuTime(t_cam, sensors.camera.td) + td_bound;
+  return CameraToImuTime(t_cam, sensors.camera0().td) + td_bound;
 }
 
 void VioPipeline::Impl::ProcessReady(bool flush) {
@@ -300,8 +292,8 @@ void VioPipeline::Impl::Process(Pending pending) {
 
 std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(double t_cam) const {
   if (!options.frontend.use_rotation_prediction || !last_tracked_t) return std::nullopt;
-  Pose T_b_c = sensors.camera.T_b_c;
-  double td = sensors.camera.td;
+  Pose T_b_c = sensors.camera0().T_b_c;
+  double td = sensors.camera0().td;
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();
   if (last_estimate) {
     T_b_c = last_estimate->T_b_c;
@@ -424,7 +416,7 @@ void VioPipeline::Impl::RestartInitializer(double first_frame_t) {
   initializer.Reset();
   recent_frames.clear();
   // The initializer needs the IMU from the first frame's exposure on, wherever td may put it.
-  const double from = CameraToImuTime(first_frame_t, sensors.camera.td) - options.initializer.gyro.max_abs_td_s -
+  const double from = CameraToImuTime(first_frame_t, sensors.camera0().td) - options.initializer.gyro.max_abs_td_s -
                       kImuRetentionMargin;
   for (const ImuSample& s : imu) {
     if (s.t < from) continue;
@@ -448,12 +440,12 @@ void VioPipeline::Impl::CopyInitState(PipelineFrameOutput* out) const {
 void VioPipeline::Impl::TrimImu() {
   // The oldest camera time the buffer may still serve: a frame kept for the hand-over, a queued
   // frame, the last tracked frame (gyro prediction), or what the newest sample could release.
-  double oldest_t_cam = imu.back().t - sensors.camera.td;
+  double oldest_t_cam = imu.back().t - sensors.camera0().td;
   if (last_tracked_t) oldest_t_cam = std::min(oldest_t_cam, *last_tracked_t);
   if (!queue.empty()) oldest_t_cam = std::min(oldest_t_cam, queue.front().t);
   if (!recent_frames.empty()) oldest_t_cam = std::min(oldest_t_cam, recent_frames.front().t);
   // While tracking, td is the estimator's, within the initializer's bound of the guess.
-  const double keep_from = oldest_t_cam - std::abs(sensors.camera.td) - options.initializer.gyro.max_abs_td_s -
+  const double keep_from = oldest_t_cam - std::abs(sensors.camera0().td) - options.initializer.gyro.max_abs_td_s -
                            kImuRetentionMargin;
   while (imu.size() > 2 && imu[1].t < keep_from) imu.pop_front();
 }

@@ -69,10 +69,7 @@ void IntegrateStep(const ImuSample& a, const ImuSample& b, const Eigen::Vector3d
 }  // namespace
 
 Status EstimatorSensors::Validate() const {
-  if (!(std::isfinite(focal_length_px) && focal_length_px > 0.0)) {
-    return Status::Error("estimator sensors: focal_length_px must be finite and > 0, got " +
-                         std::to_string(focal_length_px));
-  }
+  if (Status s = ValidateCameras(cameras, 1, "estimator sensors.cameras"); !s.ok()) return s;
   if (Status s = imu_noise.Validate(); !s.ok()) return Status::Error("estimator sensors: " + s.message());
   return Status::Ok();
 }
@@ -80,7 +77,7 @@ Status EstimatorSensors::Validate() const {
 // ---------------------------------------------------------------------------------------------
 // Impl: input, IMU and failure handling.
 
-SlidingWindowEstimator::Impl::Impl(const BackendOptions& o, const EstimatorSensors& s)
+SlidingWindowEstimator::Impl::Impl(const BackendOptions& o, const estimator_internal::SensorModel& s)
     : options(o), sensors(s), loss(MakeLoss(o.estimator)) {}
 
 Status SlidingWindowEstimator::Impl::Fail(EstimatorFailure reason, const std::string& message) {
@@ -441,7 +438,10 @@ StatusOr<SlidingWindowEstimator> SlidingWindowEstimator::Create(const BackendOpt
                                                                 const EstimatorSensors& sensors) {
   if (Status s = options.Validate(); !s.ok()) return Status::Error("backend options: " + s.message());
   if (Status s = sensors.Validate(); !s.ok()) return s;
-  return SlidingWindowEstimator(std::make_unique<Impl>(options, sensors));
+  estimator_internal::SensorModel model;
+  model.focal_length_px = std::move(sensors.cameras[0].MakeModel()).value()->mean_focal_length_px();
+  model.imu_noise = sensors.imu_noise;
+  return SlidingWindowEstimator(std::make_unique<Impl>(options, model));
 }
 
 SlidingWindowEstimator::SlidingWindowEstimator(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}

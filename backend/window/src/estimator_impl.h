@@ -30,6 +30,12 @@ struct StateCapture {
   backend_internal::CapturePoseCache cache;
 };
 
+/// What the solver reads of EstimatorSensors: camera 0's mean focal length (pixels) and the IMU noise.
+struct SensorModel {
+  double focal_length_px = 0.0;
+  ImuNoise imu_noise;
+};
+
 }  // namespace estimator_internal
 
 struct SlidingWindowEstimator::Impl {
@@ -37,7 +43,7 @@ struct SlidingWindowEstimator::Impl {
   using StateCapture = estimator_internal::StateCapture;
   using Landmark = estimator_internal::Landmark;
 
-  Impl(const BackendOptions& options, const EstimatorSensors& sensors);
+  Impl(const BackendOptions& options, const estimator_internal::SensorModel& sensors);
 
   const EstimatorOptions& opts() const { return options.estimator; }
 
@@ -109,7 +115,7 @@ struct SlidingWindowEstimator::Impl {
   Status MarginalizeOutOfPriors(const std::vector<double*>& blocks);
 
   BackendOptions options;
-  EstimatorSensors sensors;
+  estimator_internal::SensorModel sensors;
 
   EstimatorStatus status = EstimatorStatus::kNotStarted;
   EstimatorFailure failure = EstimatorFailure::kNone;

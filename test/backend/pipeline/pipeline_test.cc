@@ -36,10 +36,10 @@ sim::SimulatedSequence MakeSequence() {
 
 PipelineSensors TrueSensors(const sim::SimulatedSequence& seq) {
   PipelineSensors sensors;
-  sensors.camera = seq.truth.cameras[0];
+  sensors.cameras = {seq.truth.cameras[0]};
   // No prior: the initializer's default modes ignore the extrinsic guess; td starts at 0.
-  sensors.camera.T_b_c = Pose();
-  sensors.camera.td = 0.0;
+  sensors.cameras[0].T_b_c = Pose();
+  sensors.cameras[0].td = 0.0;
   sensors.imu_noise = seq.truth.imu.noise;
   return sensors;
 }
@@ -150,10 +150,20 @@ RunResult* PipelineTest::clean_run_ = nullptr;
 
 TEST_F(PipelineTest, RejectsBadSensorsAndOptions) {
   PipelineSensors sensors = TrueSensors(*sequence_);
-  sensors.camera.td = std::numeric_limits<double>::quiet_NaN();
+  sensors.cameras[0].td = std::numeric_limits<double>::quiet_NaN();
   StatusOr<VioPipeline> bad_td = VioPipeline::Create(TestOptions(), sensors);
   ASSERT_FALSE(bad_td.ok());
   EXPECT_NE(bad_td.status().message().find("td"), std::string::npos) << bad_td.status().message();
+  // No camera, and (for the monocular pipeline) a second camera, are errors that say so.
+  StatusOr<VioPipeline> no_camera = VioPipeline::Create(TestOptions(), PipelineSensors());
+  ASSERT_FALSE(no_camera.ok());
+  EXPECT_NE(no_camera.status().message().find("sensors.cameras is empty"), std::string::npos)
+      << no_camera.status().message();
+  PipelineSensors stereo = TrueSensors(*sequence_);
+  stereo.cameras.push_back(stereo.cameras[0]);
+  StatusOr<VioPipeline> two_cameras = VioPipeline::Create(TestOptions(), stereo);
+  ASSERT_FALSE(two_cameras.ok());
+  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos) << two_cameras.status().message();
   PipelineOptions options = TestOptions();
   options.frontend.max_features = -1;
   StatusOr<VioPipeline> bad_options = VioPipeline::Create(options, TrueSensors(*sequence_));

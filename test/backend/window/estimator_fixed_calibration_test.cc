@@ -24,7 +24,7 @@ SimRun RunShortCircle(const BackendOptions& options, const estimator_bench::SimR
   }();
   const std::vector<TrackedFrame> frames = estimator_bench::TrackedFrames(*sequence);
   EstimatorSensors sensors;
-  sensors.focal_length_px = sequence->truth.cameras[0].params[0];
+  sensors.cameras = {sequence->truth.cameras[0]};
   sensors.imu_noise = sequence->truth.imu.noise;
   StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options, sensors);
   CHECK(estimator.ok()) << estimator.status().message();

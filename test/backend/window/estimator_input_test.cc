@@ -39,7 +39,7 @@ class EstimatorInputTest : public ::testing::Test {
  protected:
   void SetUp() override {
     EstimatorSensors sensors;
-    sensors.focal_length_px = data().sequence.truth.cameras[0].params[0];
+    sensors.cameras = {data().sequence.truth.cameras[0]};
     sensors.imu_noise = data().sequence.truth.imu.noise;
     StatusOr<SlidingWindowEstimator> e = SlidingWindowEstimator::Create(options_, sensors);
     ASSERT_TRUE(e.ok()) << e.status().message();
@@ -103,11 +103,20 @@ TEST(EstimatorCreate, RejectsBadOptionsAndSensors) {
   ASSERT_FALSE(bad_window.ok());
   EXPECT_NE(bad_window.status().message().find("window_size"), std::string::npos) << bad_window.status().message();
 
-  EstimatorSensors sensors;
-  sensors.focal_length_px = 0.0;
-  const auto bad_focal = SlidingWindowEstimator::Create(BackendOptions(), sensors);
-  ASSERT_FALSE(bad_focal.ok());
-  EXPECT_NE(bad_focal.status().message().find("focal_length_px"), std::string::npos);
+  // No camera (there is no default focal length), and a second camera (the window is monocular).
+  const auto no_camera = SlidingWindowEstimator::Create(BackendOptions(), EstimatorSensors());
+  ASSERT_FALSE(no_camera.ok());
+  EXPECT_NE(no_camera.status().message().find("cameras is empty"), std::string::npos) << no_camera.status().message();
+  EstimatorSensors stereo;
+  stereo.cameras = {ShortCircle().sequence.truth.cameras[0], ShortCircle().sequence.truth.cameras[0]};
+  const auto two_cameras = SlidingWindowEstimator::Create(BackendOptions(), stereo);
+  ASSERT_FALSE(two_cameras.ok());
+  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos) << two_cameras.status().message();
+  CameraCalibration bad_focal = ShortCircle().sequence.truth.cameras[0];
+  bad_focal.params[0] = 0.0;
+  EstimatorSensors bad;
+  bad.cameras = {bad_focal};
+  EXPECT_FALSE(SlidingWindowEstimator::Create(BackendOptions(), bad).ok());
 }
 
 TEST_F(EstimatorInputTest, FramesBeforeStartAndDoubleStartAreErrors) {
@@ -177,7 +186,7 @@ EstimatorFrameOutput RunWithDisruptions(const BackendOptions& options, size_t em
                                         size_t last) {
   const Data& d = ShortCircle();
   EstimatorSensors sensors;
-  sensors.focal_length_px = d.sequence.truth.cameras[0].params[0];
+  sensors.cameras = {d.sequence.truth.cameras[0]};
   sensors.imu_noise = d.sequence.truth.imu.noise;
   SlidingWindowEstimator estimator = SlidingWindowEstimator::Create(options, sensors).value();
   estimator_bench::SimRunOptions o;
@@ -291,7 +300,7 @@ TEST(EstimatorFailure, BiasAndJumpBoundsFailWithTheirReason) {
     BackendOptions options = estimator_bench::DeterministicOptions();
     c.tighten(&options.estimator);
     EstimatorSensors sensors;
-    sensors.focal_length_px = d.sequence.truth.cameras[0].params[0];
+    sensors.cameras = {d.sequence.truth.cameras[0]};
     sensors.imu_noise = d.sequence.truth.imu.noise;
     SlidingWindowEstimator estimator = SlidingWindowEstimator::Create(options, sensors).value();
     const estimator_bench::SimRun run = estimator_bench::RunEstimator(

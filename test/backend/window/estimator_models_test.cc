@@ -25,7 +25,7 @@ TEST(EstimatorModels, FeatureVelocityModelReducesTheTimeOffsetError) {
   BackendOptions options = estimator_bench::DeterministicOptions();
   options.estimator.reprojection_model = ReprojectionModel::kFeatureVelocity;
   EstimatorSensors sensors;
-  sensors.focal_length_px = sequence.truth.cameras[0].params[0];
+  sensors.cameras = {sequence.truth.cameras[0]};
   sensors.imu_noise = sequence.truth.imu.noise;
   SlidingWindowEstimator estimator = SlidingWindowEstimator::Create(options, sensors).value();
   const estimator_bench::SimRun run =

@@ -40,7 +40,7 @@ const Data& Circle() {
 
 EstimatorSensors Sensors(const sim::SimulatedSequence& seq) {
   EstimatorSensors sensors;
-  sensors.focal_length_px = seq.truth.cameras[0].params[0];
+  sensors.cameras = {seq.truth.cameras[0]};
   sensors.imu_noise = seq.truth.imu.noise;
   return sensors;
 }

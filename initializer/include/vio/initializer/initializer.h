@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "vio/core/calibration.h"
 #include "vio/core/imu.h"
 #include "vio/core/init_estimate.h"
 #include "vio/core/se3.h"
@@ -39,15 +40,14 @@
 
 namespace vio {
 
-/// What the initializer knows about the sensors.
+/// What the initializer knows about the sensors. It is monocular and reads camera 0 only: its mean
+/// focal length converts the pixel thresholds of the options; its T_b_c is used by
+/// ExtrinsicMode::kKnown (fixed) and kInitialGuess (starting point), its td by
+/// TimeOffsetMode::kFixed, or as the starting guess when estimated.
 struct InitializerSensors {
-  /// Mean focal length of the camera (pixels): converts the pixel thresholds of the options.
-  double focal_length_px = 460.0;
+  /// Exactly one camera: Validate() rejects an empty list and more than one camera.
+  std::vector<CameraCalibration> cameras;
   ImuNoise imu_noise;
-  /// T_b_c used by ExtrinsicMode::kKnown (fixed) and kInitialGuess (starting point).
-  Pose T_b_c;
-  /// Time offset (s) used by TimeOffsetMode::kFixed, or the starting guess when estimated.
-  double td = 0.0;
 
   Status Validate() const;
 };
@@ -102,8 +102,15 @@ class Initializer {
   const InitializerOptions& options() const { return options_; }
 
  private:
-  Initializer(const InitializerOptions& options, const InitializerSensors& sensors)
-      : options_(options), sensors_(sensors) {}
+  /// What the stages read of InitializerSensors: camera 0 resolved, and the IMU noise.
+  struct SensorModel {
+    double focal_length_px = 0.0;
+    ImuNoise imu_noise;
+    Pose T_b_c;
+    double td = 0.0;
+  };
+
+  Initializer(const InitializerOptions& options, const SensorModel& sensors) : options_(options), sensors_(sensors) {}
 
   struct Candidate {
     InitEstimate estimate;
@@ -117,7 +124,7 @@ class Initializer {
   void TrimImu();
 
   InitializerOptions options_;
-  InitializerSensors sensors_;
+  SensorModel sensors_;
   InitResult result_;
   std::vector<ImuSample> imu_;
   std::vector<TrackedFrame> window_;

@@ -30,6 +30,11 @@ struct CameraCalibration {
   }
 };
 
+/// Checks the camera list of a consumer's sensors: at least one camera and at most `max_cameras`
+/// (a monocular consumer says so here), each with a valid model and a finite T_b_c and td. The
+/// message starts with `field` (e.g. "sensors.cameras") and names the failing camera.
+Status ValidateCameras(const std::vector<CameraCalibration>& cameras, size_t max_cameras, const std::string& field);
+
 struct ImuCalibration {
   ImuNoise noise;
   double rate_hz = 200.0;

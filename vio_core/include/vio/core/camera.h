@@ -38,6 +38,8 @@ class CameraModel {
   int height() const { return height_; }
   const Eigen::VectorXd& params() const { return params_; }
   int num_params() const { return static_cast<int>(params_.size()); }
+  /// (fx + fy) / 2 in pixels: converts pixel thresholds and sigmas to the normalized image plane.
+  double mean_focal_length_px() const { return 0.5 * (params_[0] + params_[1]); }
   /// Replaces intrinsics (online calibration); same size required.
   void set_params(const Eigen::VectorXd& params);
 

@@ -41,13 +41,18 @@ namespace vio {
 
 /// What the pipeline is told about the sensors (e.g. a dataset's sensor.yaml files).
 struct PipelineSensors {
-  /// Camera 0. Intrinsics are used as given. T_b_c and td are guesses: InitializerOptions'
-  /// extrinsic_mode and td_mode decide whether they are fixed, refined from, or ignored.
-  CameraCalibration camera;
+  /// The rig's cameras, indexed as FeatureObservation::camera. Intrinsics are used as given; T_b_c
+  /// and td are guesses: InitializerOptions' extrinsic_mode and td_mode decide whether they are
+  /// fixed, refined from, or ignored. The pipeline is monocular today (one tracker, the sliding
+  /// window): Validate() rejects an empty list and more than one camera.
+  std::vector<CameraCalibration> cameras;
   ImuNoise imu_noise;
 
-  /// Camera model valid, pose and td finite, noise densities valid; names the failing field.
+  /// One camera with a valid model, finite pose and td; noise densities valid; names the failing field.
   Status Validate() const;
+
+  /// Camera 0, the one the monocular pipeline tracks.
+  const CameraCalibration& camera0() const { return cameras.front(); }
 };
 
 enum class PipelineStage {

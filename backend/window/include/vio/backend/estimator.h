@@ -48,6 +48,7 @@
 #include <Eigen/Core>
 
 #include "vio/backend/options.h"
+#include "vio/core/calibration.h"
 #include "vio/core/estimator_interface.h"
 #include "vio/core/imu.h"
 #include "vio/core/init_estimate.h"
@@ -56,10 +57,12 @@
 
 namespace vio {
 
-/// What the estimator knows about the sensors (monocular).
+/// What the estimator knows about the sensors. The sliding window is monocular: it reads camera 0
+/// only, whose mean focal length converts pixel sigmas and thresholds to the normalized image
+/// plane; that camera's T_b_c and td are not read (Start() takes them from the initializer).
 struct EstimatorSensors {
-  /// Mean focal length (pixels): converts pixel sigmas and thresholds to the normalized plane.
-  double focal_length_px = 460.0;
+  /// Exactly one camera: Validate() rejects an empty list and more than one camera.
+  std::vector<CameraCalibration> cameras;
   ImuNoise imu_noise;
 
   Status Validate() const;

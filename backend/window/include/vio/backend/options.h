@@ -34,7 +34,7 @@ std::string ToString(RobustLoss loss);
 StatusOr<RobustLoss> RobustLossFromString(const std::string& name);
 
 /// The sliding-window estimator (vio/backend/estimator.h). Pixel values are converted to the
-/// normalized image plane with EstimatorSensors::focal_length_px.
+/// normalized image plane with the mean focal length of EstimatorSensors::cameras[0].
 struct EstimatorOptions {
   // --- Window ---
   /// Keyframes kept in the window; the newest frame comes on top (window_size + 1 states at a solve).
