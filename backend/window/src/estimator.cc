@@ -86,7 +86,7 @@ Status SlidingWindowEstimator::Impl::Fail(EstimatorFailure reason, const std::st
   failure_message = ToString(reason) + ": " + message;
   propagated.reset();
   LOG(WARNING) << "estimator failed: " << failure_message;
-  return Status::Error("estimator failed: " + failure_message);
+  return Status::Error("estimator failed: " + failure_message, StatusCode::kFailed);
 }
 
 void SlidingWindowEstimator::Impl::Reset() {
@@ -344,7 +344,8 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   const auto start_time = std::chrono::steady_clock::now();
   if (status != EstimatorStatus::kTracking) {
     return Status::Error("estimator AddFrame(): not tracking (" + ToString(status) +
-                         (status == EstimatorStatus::kFailed ? ", " + failure_message + "; call Reset()" : "") + ")");
+                         (status == EstimatorStatus::kFailed ? ", " + failure_message + "; call Reset()" : "") + ")",
+                         status == EstimatorStatus::kFailed ? StatusCode::kFailed : StatusCode::kInvalidArgument);
   }
   if (!std::isfinite(frame.t)) return Status::Error("estimator AddFrame(): frame time is not finite");
   const FrameState& last = *frames.back();
@@ -361,7 +362,8 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   }
   if (imu.empty() || imu.back().t < t_imu) {
     return Status::Error("estimator AddFrame(): IMU up to " + Seconds(t_imu) + " has not arrived (latest " +
-                         (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later");
+                         (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later",
+                         StatusCode::kUnavailable);
   }
   if (const double gap = LongestImuGap(last.t_imu(), t_imu); gap > opts().max_imu_gap_s) {
     return Fail(EstimatorFailure::kImuGap, "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t));

@@ -239,6 +239,17 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
   EXPECT_LT(std::abs(disturbed.td - reference.td), 2e-3);
 }
 
+TEST_F(EstimatorInputTest, FrameAheadOfTheImuIsUnavailableAndChangesNothing) {
+  const size_t i = StartAt(1.0);
+  // The IMU reaches only just past the hand-off: a frame 1 s later has to wait for its IMU.
+  const StatusOr<EstimatorFrameOutput> early = estimator_->AddFrame(data().frames[i + 20]);
+  ASSERT_FALSE(early.ok());
+  EXPECT_EQ(early.status().code(), StatusCode::kUnavailable) << early.status().message();
+  EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
+  const StatusOr<EstimatorFrameOutput> later = Feed(data().frames[i + 20]);
+  EXPECT_TRUE(later.ok()) << later.status().message();
+}
+
 TEST_F(EstimatorInputTest, ImuGapFailsAndResetThenStartRecovers) {
   size_t i = StartAt(1.0);
   FeedFrames(i, 10);
@@ -247,6 +258,7 @@ TEST_F(EstimatorInputTest, ImuGapFailsAndResetThenStartRecovers) {
   SkipImuUntil(data().frames[i].t + 0.2);
   const StatusOr<EstimatorFrameOutput> gap = Feed(data().frames[i + 4]);
   EXPECT_FALSE(gap.ok());
+  EXPECT_EQ(gap.status().code(), StatusCode::kFailed) << gap.status().message();
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kFailed);
   EXPECT_EQ(estimator_->failure(), EstimatorFailure::kImuGap);
   EXPECT_NE(estimator_->failure_message().find("imu_gap"), std::string::npos) << estimator_->failure_message();

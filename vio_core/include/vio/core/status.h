@@ -1,5 +1,5 @@
 #pragma once
-// Error channel for bad input, bad configuration and failed estimation.
+// Error channel for bad input, bad configuration and failed estimation, each with its StatusCode.
 // Broken invariants use glog's CHECK instead; library code never exits the process.
 
 #include <optional>
@@ -10,12 +10,36 @@
 
 namespace vio {
 
+/// What kind of error a Status carries, so that a caller can react without reading the text.
+enum class StatusCode {
+  kOk,
+  kInvalidArgument,  ///< Bad input or configuration: the same call cannot succeed.
+  kUnavailable,      ///< Not possible yet (e.g. the IMU for the frame has not arrived): retry later.
+  kFailed,           ///< The estimation failed (e.g. the estimator lost track): reset and start over.
+};
+
+/// "ok" / "invalid_argument" / "unavailable" / "failed".
+inline const char* ToString(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk: return "ok";
+    case StatusCode::kInvalidArgument: return "invalid_argument";
+    case StatusCode::kUnavailable: return "unavailable";
+    case StatusCode::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
 class Status {
  public:
   static Status Ok() { return Status(); }
-  static Status Error(std::string message) { return Status(std::move(message)); }
+  /// An error; most are bad input, the default code.
+  static Status Error(std::string message, StatusCode code = StatusCode::kInvalidArgument) {
+    CHECK(code != StatusCode::kOk) << "an error needs an error code";
+    return Status(std::move(message), code);
+  }
 
   bool ok() const { return !message_.has_value(); }
+  StatusCode code() const { return code_; }
   /// Empty when ok().
   const std::string& message() const {
     static const std::string kEmpty;
@@ -24,8 +48,9 @@ class Status {
 
  private:
   Status() = default;
-  explicit Status(std::string message) : message_(std::move(message)) {}
+  Status(std::string message, StatusCode code) : message_(std::move(message)), code_(code) {}
   std::optional<std::string> message_;
+  StatusCode code_ = StatusCode::kOk;
 };
 
 /// A value or the error that prevented it.
