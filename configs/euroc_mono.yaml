@@ -79,6 +79,7 @@ initializer:
     max_iterations: 30
     joint_refinement_iterations: 5  # joint visual-gyroscope bundle adjustment after stage 1 (0 = off)
     min_feature_sigma_px: 0.1       # floor of its feature noise (estimated robustly from the SfM residuals)
+    joint_reprojection_loss_scale: 3.0  # Cauchy scale on its whitened reprojection residuals
   inertial:
     gravity_magnitude: 9.81
     max_gravity_magnitude_error: 1.0  # stage 2 |g| tolerance (m/s^2)

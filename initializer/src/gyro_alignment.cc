@@ -375,7 +375,7 @@ VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& 
       if (point == points.end()) continue;
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::ReprojectionError, 2, 4, 3, 3>(
                                    new internal::ReprojectionError(f.normalized, sigma)),
-                               new ceres::CauchyLoss(options.huber_threshold), poses[k].data(),
+                               new ceres::CauchyLoss(options.joint_reprojection_loss_scale), poses[k].data(),
                                poses[k].data() + 4, point->second.data());
       ++num_observations;
     }

@@ -122,7 +122,8 @@ Status GyroAlignmentOptions::Validate() const {
                Positive("max_gyro_bias_rad_s", max_gyro_bias_rad_s), Positive("huber_threshold", huber_threshold),
                AtLeast("max_iterations", max_iterations, 1),
                AtLeast("joint_refinement_iterations", joint_refinement_iterations, 0),
-               Positive("min_feature_sigma_px", min_feature_sigma_px));
+               Positive("min_feature_sigma_px", min_feature_sigma_px),
+               Positive("joint_reprojection_loss_scale", joint_reprojection_loss_scale));
 }
 
 Status InertialAlignmentOptions::Validate() const {

@@ -92,7 +92,8 @@ struct GyroAlignmentOptions {
   double max_abs_td_s = 0.5;
   /// Gyro-bias estimates beyond this magnitude are implausible (rad/s).
   double max_gyro_bias_rad_s = 0.5;
-  /// Whitened residual (unitless) where the Huber loss starts.
+  /// Whitened rotation residual (unitless) where the Huber loss starts (the alignment's and the
+  /// joint adjustment's rotation residuals).
   double huber_threshold = 3.0;
   int max_iterations = 30;
   /// Joint visual-gyroscope bundle adjustment after the alignment (RefineWithVisualGyroscope):
@@ -101,6 +102,9 @@ struct GyroAlignmentOptions {
   /// The feature noise of that adjustment is estimated from the SfM's residuals (robustly, the
   /// tracks have heavy tails); this is its lower bound (pixels).
   double min_feature_sigma_px = 0.1;
+  /// Scale of the Cauchy loss on that adjustment's whitened reprojection residuals (unitless).
+  /// Its own parameter: it used to borrow huber_threshold, whose default it keeps.
+  double joint_reprojection_loss_scale = 3.0;
 
   Status Validate() const;
 };
