@@ -113,7 +113,10 @@ struct VioPipeline::Impl {
   Status Enqueue(Pending pending);
   void ProcessReady(bool flush);
   double RequiredImuTime(double t_cam) const;
+  /// The deterministic runner: the frontend step (images only), then the backend step.
   void Process(Pending pending);
+  /// The backend step: a tracked frame to the initializer or the estimator.
+  void BackendStep(const TrackedFrame& frame, PipelineFrameOutput* out);
   std::optional<Eigen::Quaterniond> PredictRotation(double t_cam) const;
   void Initialize(const TrackedFrame& frame, PipelineFrameOutput* out);
   void HandOver(PipelineFrameOutput* out);
@@ -210,6 +213,15 @@ Status VioPipeline::AddTrackedFrame(const TrackedFrame& frame) {
   return impl_->Enqueue(std::move(pending));
 }
 
+StatusOr<TrackedFrame> VioPipeline::TrackImage(double t_cam, const cv::Mat& image,
+                                               const std::optional<Eigen::Quaterniond>& R_prev_curr) {
+  return impl_->tracker.Process(t_cam, image, R_prev_curr);
+}
+
+std::optional<Eigen::Quaterniond> VioPipeline::RotationPrior(double t_cam) const {
+  return impl_->PredictRotation(t_cam);
+}
+
 void VioPipeline::Flush() { impl_->ProcessReady(true); }
 
 std::vector<PipelineFrameOutput> VioPipeline::TakeOutputs() {
@@ -279,15 +291,19 @@ void VioPipeline::Impl::Process(Pending pending) {
     }
     frame = std::move(tracked).value();
   }
-  last_tracked_t = frame.t;
-  out.num_features = static_cast<int>(frame.features.size());
-  if (tracking) {
-    Track(frame, &out);
-  } else {
-    Initialize(frame, &out);
-  }
+  BackendStep(frame, &out);
   out.times.total_ms = MsSince(start);
   outputs.push_back(std::move(out));
+}
+
+void VioPipeline::Impl::BackendStep(const TrackedFrame& frame, PipelineFrameOutput* out) {
+  last_tracked_t = frame.t;
+  out->num_features = static_cast<int>(frame.features.size());
+  if (tracking) {
+    Track(frame, out);
+  } else {
+    Initialize(frame, out);
+  }
 }
 
 std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(double t_cam) const {

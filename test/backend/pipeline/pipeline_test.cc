@@ -171,6 +171,21 @@ TEST_F(PipelineTest, RejectsBadSensorsAndOptions) {
   EXPECT_NE(bad_options.status().message().find("frontend"), std::string::npos) << bad_options.status().message();
 }
 
+TEST_F(PipelineTest, FrontendStepRunsAloneWithoutTouchingTheBackend) {
+  StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(*sequence_));
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().message();
+  EXPECT_FALSE(pipeline->TrackImage(0.0, cv::Mat(), std::nullopt).ok());
+  const CameraCalibration& cam = sequence_->truth.cameras[0];
+  cv::Mat image(cam.height, cam.width, CV_8UC1);
+  cv::randu(image, 0, 255);  // texture everywhere: corners to track
+  const StatusOr<TrackedFrame> frame = pipeline->TrackImage(0.05, image, std::nullopt);
+  ASSERT_TRUE(frame.ok()) << frame.status().message();
+  EXPECT_FALSE(frame->features.empty());
+  EXPECT_TRUE(pipeline->TakeOutputs().empty());
+  EXPECT_EQ(pipeline->stats().frames_received, 0);
+  EXPECT_FALSE(pipeline->RotationPrior(0.1).has_value());  // no IMU, no extrinsic yet
+}
+
 TEST_F(PipelineTest, FramesWaitForTheImuAndOverflowIsReported) {
   StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(*sequence_));
   ASSERT_TRUE(pipeline.ok()) << pipeline.status().message();

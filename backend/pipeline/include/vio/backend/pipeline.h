@@ -10,7 +10,8 @@
 //     t_cam + td_guess when it is fixed;
 //   * while tracking: Estimator::RequiredImuTime(t_cam).
 // Queued frames are then processed in order, synchronously, inside AddImu / AddImage /
-// AddTrackedFrame. Flush() processes what is left at the end of the data.
+// AddTrackedFrame: an image goes through the frontend step (TrackImage with RotationPrior), every
+// tracked frame through the backend step. Flush() processes what is left at the end of the data.
 //
 // Stages. Frames go to the Initializer until it succeeds; the recent tracked frames are kept so
 // that the estimator starts from the initializer's window (Estimator::Start). Then
@@ -27,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include "vio/backend/pipeline_options.h"
@@ -125,6 +127,19 @@ class VioPipeline {
   Status AddTrackedFrame(const TrackedFrame& frame);
   /// End of data: processes every queued frame with the IMU there is.
   void Flush();
+
+  // The stage boundary. AddImage runs both steps in order on the caller's thread, the deterministic
+  // runner; a threaded runner (issues 9, 10) calls them apart. Neither is thread-safe.
+  /// The frontend step alone: camera 0's tracker on `image` (camera clock t_cam), seeded by
+  /// `R_prev_curr` (rotation of this camera frame in the previous one: RotationPrior(t_cam), or
+  /// unset). The tracker advances; the frame does not enter the backend until AddTrackedFrame.
+  StatusOr<TrackedFrame> TrackImage(double t_cam, const cv::Mat& image,
+                                    const std::optional<Eigen::Quaterniond>& R_prev_curr);
+  /// The frontend's gyro prior at t_cam: the IMU integrated since the last tracked frame with the
+  /// newest gyro bias, extrinsic and td; unset before the IMU covers t_cam, or while no camera-IMU
+  /// rotation is known (ExtrinsicMode::kUnknown before the first estimate), or when disabled by
+  /// FrontendOptions::use_rotation_prediction.
+  std::optional<Eigen::Quaterniond> RotationPrior(double t_cam) const;
 
   /// Outputs of the frames processed since the last call, in order. The caller drains them.
   std::vector<PipelineFrameOutput> TakeOutputs();
