@@ -4,30 +4,21 @@ namespace vio {
 
 std::string ToString(EstimatorStatus status) {
   switch (status) {
-    case EstimatorStatus::kNotStarted:
-      return "not_started";
-    case EstimatorStatus::kTracking:
-      return "tracking";
-    case EstimatorStatus::kFailed:
-      return "failed";
+    case EstimatorStatus::kNotStarted: return "not_started";
+    case EstimatorStatus::kTracking: return "tracking";
+    case EstimatorStatus::kFailed: return "failed";
   }
   return "unknown";
 }
 
 std::string ToString(EstimatorFailure failure) {
   switch (failure) {
-    case EstimatorFailure::kNone:
-      return "none";
-    case EstimatorFailure::kTooFewTracks:
-      return "too_few_tracks";
-    case EstimatorFailure::kImuGap:
-      return "imu_gap";
-    case EstimatorFailure::kSolverFailed:
-      return "solver_failed";
-    case EstimatorFailure::kBiasImplausible:
-      return "bias_implausible";
-    case EstimatorFailure::kStateJump:
-      return "state_jump";
+    case EstimatorFailure::kNone: return "none";
+    case EstimatorFailure::kTooFewTracks: return "too_few_tracks";
+    case EstimatorFailure::kImuGap: return "imu_gap";
+    case EstimatorFailure::kSolverFailed: return "solver_failed";
+    case EstimatorFailure::kBiasImplausible: return "bias_implausible";
+    case EstimatorFailure::kStateJump: return "state_jump";
   }
   return "unknown";
 }
