@@ -1,0 +1,106 @@
+// Every field of every options struct is in its YAML table: a field left out of a table could not
+// be set from a config file, and ShippedConfigHoldsExactlyTheCodeDefaults would not notice (the
+// table drives both reading and writing). The fields are read from the options headers: each
+// member with a default (`type name = value;`) of each struct there.
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "vio/io/options_pipeline.h"
+
+namespace vio::io {
+namespace {
+
+/// Struct name -> the names of its members that have a default value, in declaration order.
+std::map<std::string, std::vector<std::string>> FieldsWithDefaults(const std::string& header) {
+  std::ifstream in(header);
+  EXPECT_TRUE(in) << header;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::regex struct_begin(R"(^struct (\w+) \{)");
+  const std::regex field(R"(^  [\w:<>, ]+ (\w+) = [^;]+;)");
+  std::map<std::string, std::vector<std::string>> out;
+  std::string current;
+  std::string line;
+  while (std::getline(text, line)) {
+    std::smatch m;
+    if (std::regex_search(line, m, struct_begin)) {
+      current = m[1];
+      out[current];
+    } else if (line.rfind("};", 0) == 0) {
+      current.clear();
+    } else if (!current.empty() && std::regex_search(line, m, field)) {
+      out[current].push_back(m[1]);
+    }
+  }
+  return out;
+}
+
+/// Every mapping in `node` and below.
+void CollectMaps(const YAML::Node& node, std::vector<std::set<std::string>>* maps) {
+  if (!node.IsMap()) return;
+  std::set<std::string> keys;
+  for (const auto& entry : node) {
+    keys.insert(entry.first.as<std::string>());
+    CollectMaps(entry.second, maps);
+  }
+  maps->push_back(std::move(keys));
+}
+
+TEST(OptionsFields, EveryFieldOfEveryOptionsStructIsInItsYamlTable) {
+  const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
+  const std::string root = VIO_SOURCE_DIR;
+  const std::vector<std::pair<std::string, std::string>> sections = {
+      {"frontend", root + "/frontend/include/vio/frontend/options.h"},
+      {"initializer", root + "/initializer/include/vio/initializer/options.h"},
+      {"backend", root + "/backend/window/include/vio/backend/options.h"},
+  };
+  int structs_checked = 0;
+  for (const auto& [section, header] : sections) {
+    std::vector<std::set<std::string>> maps;
+    CollectMaps(all[section], &maps);
+    for (const auto& [name, fields] : FieldsWithDefaults(header)) {
+      if (fields.empty()) continue;  // an aggregate of sections
+      ++structs_checked;
+      // The struct's mapping is the one holding most of its fields; it must hold all of them.
+      const std::set<std::string>* best = nullptr;
+      size_t best_count = 0;
+      for (const std::set<std::string>& keys : maps) {
+        size_t count = 0;
+        for (const std::string& f : fields) count += keys.count(f);
+        if (count > best_count) {
+          best = &keys;
+          best_count = count;
+        }
+      }
+      ASSERT_NE(best, nullptr) << section << ": no mapping holds any field of " << name;
+      for (const std::string& f : fields) {
+        EXPECT_EQ(best->count(f), 1u) << name << "::" << f << " (" << header << ") is not in the `" << section
+                                      << ":` YAML table, so no config file can set it";
+      }
+    }
+  }
+  // The parse found the structs (a header layout change must not make this test vacuous).
+  EXPECT_GE(structs_checked, 8);
+}
+
+TEST(OptionsFields, TheHeaderParseFindsFieldsAndSkipsSections) {
+  const std::map<std::string, std::vector<std::string>> backend =
+      FieldsWithDefaults(std::string(VIO_SOURCE_DIR) + "/backend/window/include/vio/backend/options.h");
+  ASSERT_EQ(backend.count("EstimatorOptions"), 1u);
+  const std::vector<std::string>& estimator = backend.at("EstimatorOptions");
+  EXPECT_NE(std::find(estimator.begin(), estimator.end(), "window_size"), estimator.end());
+  EXPECT_NE(std::find(estimator.begin(), estimator.end(), "robust_loss"), estimator.end());
+  EXPECT_TRUE(backend.at("BackendOptions").empty());
+}
+
+}  // namespace
+}  // namespace vio::io
