@@ -33,21 +33,19 @@
 #include <map>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "vio/backend/pipeline.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
 #include "vio/core/time.h"
 #include "vio/eval/evaluate.h"
+#include "vio/io/dataset_player.h"
 #include "vio/io/euroc.h"
-#include "vio/io/image_prefetch.h"
 #include "vio/io/json.h"
 #include "vio/io/options_pipeline.h"
 #include "vio/io/process.h"
@@ -241,6 +239,21 @@ class RunRecorder {
   double last_progress_wall_ = 0.0;
 };
 
+/// The pipeline as the dataset player's consumer; its outputs go to the recorder as they come.
+class PipelineConsumer : public vio::io::PlaybackConsumer {
+ public:
+  PipelineConsumer(vio::VioPipeline* pipeline, RunRecorder* recorder) : pipeline_(pipeline), recorder_(recorder) {}
+  Status AddImu(const vio::ImuSample& sample) override { return pipeline_->AddImu(sample); }
+  Status AddImage(double t_cam, const cv::Mat& image) override { return pipeline_->AddImage(t_cam, image); }
+  void AfterMeasurement() override {
+    for (const vio::PipelineFrameOutput& o : pipeline_->TakeOutputs()) recorder_->Add(o);
+  }
+
+ private:
+  vio::VioPipeline* pipeline_;
+  RunRecorder* recorder_;
+};
+
 /// The segment with the most poses; nullptr when nothing was tracked.
 const Segment* LongestSegment(const std::vector<Segment>& segments) {
   const Segment* best = nullptr;
@@ -356,55 +369,21 @@ Status Run() {
   fs::create_directories(FLAGS_out, ec);
   if (ec) return Status::Error(FLAGS_out + ": cannot create the output folder: " + ec.message());
 
-  // Seconds inside the pipeline count from the first IMU stamp: absolute epoch seconds would
-  // leave a double only ~0.2 us of resolution.
-  const vio::TimestampNs origin_ns = dataset->imu().front().t_ns;
-  const auto seconds = [origin_ns](vio::TimestampNs t_ns) { return vio::NsToSeconds(t_ns - origin_ns); };
-  const double first_image_t = seconds(dataset->images(0).front().t_ns) + shift_s;
+  vio::io::DatasetPlayerOptions play_options;
+  play_options.time_shift_s = shift_s;
+  play_options.max_seconds = FLAGS_max_seconds;
+  play_options.prefetch_images = FLAGS_prefetch_images;
+  StatusOr<vio::io::DatasetPlayer> player = vio::io::DatasetPlayer::Create(*dataset, play_options);
+  if (!player.ok()) return player.status();
+  const vio::TimestampNs origin_ns = player->origin_ns();
 
   const Clock::time_point start = Clock::now();
   RunRecorder recorder(origin_ns, start);
-  int images_unreadable = 0;
-  int images_read = 0;
-  double image_read_s = 0.0;  // decoding files is the dataset's cost, not the pipeline's
-  std::vector<std::string> image_paths;
-  for (const vio::io::ImageRecord& r : dataset->images(0)) image_paths.push_back(r.path);
-  vio::io::ImagePrefetcher images(std::move(image_paths), FLAGS_prefetch_images, cv::IMREAD_GRAYSCALE);
-  int frames_refused = 0;
-  int imu_refused = 0;
-  vio::io::EurocDataset::Stream stream = dataset->MakeStream();
-  while (std::optional<vio::io::Measurement> m = stream.Next()) {
-    if (const auto* imu = std::get_if<vio::io::ImuRecord>(&*m)) {
-      vio::ImuSample sample = vio::io::ToImuSample(*imu);
-      sample.t = seconds(imu->t_ns);
-      if (Status s = pipeline->AddImu(sample); !s.ok()) {
-        ++imu_refused;
-        LOG(WARNING) << "imu0: " << s.message();
-      }
-    } else {
-      const auto& record = std::get<vio::io::ImageRecord>(*m);
-      const double t_cam = seconds(record.t_ns) + shift_s;
-      if (FLAGS_max_seconds > 0.0 && t_cam - first_image_t > FLAGS_max_seconds) break;
-      const Clock::time_point read_start = Clock::now();
-      StatusOr<cv::Mat> image_or = images.Next(record.path);
-      if (!image_or.ok()) return image_or.status();
-      const cv::Mat image = std::move(image_or).value();
-      image_read_s += WallSeconds(read_start);
-      ++images_read;
-      if (image.empty()) {
-        ++images_unreadable;
-        LOG(WARNING) << record.path << ": cannot read the image; skipped";
-        continue;
-      }
-      if (Status s = pipeline->AddImage(t_cam, image); !s.ok()) {
-        ++frames_refused;
-        LOG(WARNING) << record.path << ": " << s.message();
-      }
-    }
-    for (const vio::PipelineFrameOutput& o : pipeline->TakeOutputs()) recorder.Add(o);
-  }
+  PipelineConsumer consumer(&*pipeline, &recorder);
+  const StatusOr<vio::io::PlaybackStats> played = player->Play(&consumer);
+  if (!played.ok()) return played.status();
   pipeline->Flush();
-  for (const vio::PipelineFrameOutput& o : pipeline->TakeOutputs()) recorder.Add(o);
+  consumer.AfterMeasurement();
   const double wall_s = WallSeconds(start);
 
   // Files.
@@ -447,7 +426,7 @@ Status Run() {
       .Set("wall_s", wall_s)
       .Set("x_real_time", wall_s > 0.0 ? data_s / wall_s : NAN)
       .Set("prefetch_images", FLAGS_prefetch_images)
-      .Set("image_read_ms_mean", images_read > 0 ? 1e3 * image_read_s / images_read : NAN)
+      .Set("image_read_ms_mean", played->images_read > 0 ? 1e3 * played->image_read_s / played->images_read : NAN)
       .Set("pipeline_s", pipeline_s)
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
 
@@ -462,9 +441,9 @@ Status Run() {
       .Set("frames", stats.frames_received)
       .Set("frames_tracked", frames_tracked)
       .Set("frames_rejected", stats.frames_rejected)
-      .Set("images_unreadable", images_unreadable)
-      .Set("frames_refused", frames_refused)
-      .Set("imu_refused", imu_refused)
+      .Set("images_unreadable", played->images_unreadable)
+      .Set("frames_refused", played->frames_refused)
+      .Set("imu_refused", played->imu_refused)
       .Set("dataset_problems", static_cast<int>(dataset->report().problems.size()))
       .Set("init", std::move(init))
       .Set("initializations", stats.initializations)
