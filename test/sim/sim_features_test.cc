@@ -15,7 +15,9 @@
 namespace vio::sim {
 namespace {
 
-std::string ConfigDir() { return (std::filesystem::path(__FILE__).parent_path() / "../../configs/sim").string(); }
+// From CMake, not __FILE__: a build through ccache with CCACHE_BASEDIR compiles with relative
+// source paths, which do not resolve from the test's working directory.
+std::string ConfigDir() { return std::string(VIO_CONFIGS_DIR) + "/sim"; }
 
 /// Huang et al.'s setup, shortened to 4 s, plus an asynchronous second camera (EuRoC cam1 model).
 Scenario TwoCameraScenario() {
