@@ -15,6 +15,8 @@
 namespace vio::sim {
 namespace {
 
+// From CMake, not __FILE__: a build through ccache with CCACHE_BASEDIR compiles with relative
+// source paths, which do not resolve from the test's working directory.
 std::string ConfigDir() { return std::string(VIO_CONFIGS_DIR) + "/sim"; }
 
 /// Huang et al.'s setup, shortened to 4 s, plus an asynchronous second camera (EuRoC cam1 model).

@@ -1,0 +1,115 @@
+#pragma once
+// Monocular sliding-window visual-inertial estimator (Ceres), with online camera-IMU extrinsic and
+// time-offset refinement and two-way marginalization (Yang & Shen, VII; Qin & Shen, VINS-Mono).
+//
+// State: a window of up to EstimatorOptions::window_size keyframes, each with pose T_w_b and
+// speed-bias [v_w_b, bg, ba] at IMU time t_cam + td_ref (td_ref: the td estimate when the frame
+// entered the window); landmarks as inverse depth anchored in the first state that observes
+// them; one extrinsic T_b_c and one td block. w is the gravity-aligned world of the initializer
+// (z up, gravity [0, 0, -g]). Factor layouts: vio/backend/parameter_blocks.h.
+//
+// Every new frame enters the window as the newest state (predicted by the IMU), new landmarks are
+// triangulated (multi-view DLT, minimum ray angle and depth checks), and the window_size + 1
+// states are optimized (Ceres, DENSE_SCHUR with the inverse depths eliminated first, robust loss,
+// bounded iterations and time). The optimization holds the oldest state's position and yaw about
+// gravity: nothing in the window (IMU, images, the prior, which keeps no information along them)
+// observes these 4 directions, and left free every solve moves the whole window along them by an
+// amount only the solver's damping decides, which accumulates into yaw and position drift (on
+// rendered EuRoC V1_01 motion the heading error tracked the summed moves of the oldest state with
+// correlation 0.99). Observations above the outlier threshold and landmarks at
+// implausible depths are then removed. Then, if the window is full:
+//   * the second-newest frame is a keyframe (enough parallax against the third-newest, or too few
+//     common features): the oldest keyframe is marginalized into a linear prior (Schur complement,
+//     first-estimate Jacobians; vio/backend/marginalization.h) together with the landmarks it
+//     hosts that are no longer tracked; the tracked ones move their inverse depth to their next
+//     observation and give up the host observation, so no measurement is counted twice;
+//   * otherwise the second-newest frame's visual measurements are dropped (landmarks it hosted
+//     move to the newest frame) and its IMU preintegration is merged into the next one; prior
+//     information on its blocks is marginalized out of the prior.
+// Start() seeds the prior with the initializer's covariances of T_b_c and td (see
+// EstimatorOptions::calibration_prior_from_initializer).
+//
+// Data flow: AddImu() in strictly increasing IMU time; AddFrame() in strictly increasing camera
+// time, once the IMU reaches RequiredImuTime(t_cam); a frame whose IMU has not arrived yet is
+// rejected with a Status and nothing changes (the caller may retry later). Start() hands over the
+// initializer's window. The estimator has no threads, no I/O, no globals.
+//
+// Failure policy: implausible bias, pose or velocity jumps, too few tracked landmarks, a solver
+// failure, or an IMU gap longer than EstimatorOptions::max_imu_gap_s move the estimator to
+// EstimatorStatus::kFailed with a named reason; it then ignores frames until Reset() (the caller
+// re-initializes). Bad input (non-finite or out-of-order samples and frames) is rejected with a
+// Status and changes nothing.
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "vio/backend/options.h"
+#include "vio/core/calibration.h"
+#include "vio/core/estimator_interface.h"
+#include "vio/core/imu.h"
+#include "vio/core/init_estimate.h"
+#include "vio/core/status.h"
+#include "vio/core/tracked_frame.h"
+
+namespace vio {
+
+/// What the estimator knows about the sensors. The sliding window is monocular: it reads camera 0
+/// only, whose mean focal length converts pixel sigmas and thresholds to the normalized image
+/// plane; that camera's T_b_c and td are not read (Start() takes them from the initializer).
+struct EstimatorSensors {
+  /// Exactly one camera: Validate() rejects an empty list and more than one camera.
+  std::vector<CameraCalibration> cameras;
+  ImuNoise imu_noise;
+
+  Status Validate() const;
+};
+
+class SlidingWindowEstimator final : public Estimator {
+ public:
+  static StatusOr<SlidingWindowEstimator> Create(const BackendOptions& options, const EstimatorSensors& sensors);
+
+  SlidingWindowEstimator(SlidingWindowEstimator&&) noexcept;
+  SlidingWindowEstimator& operator=(SlidingWindowEstimator&&) noexcept;
+  ~SlidingWindowEstimator() override;
+
+  /// Buffers an IMU sample: while tracking from the newest state on (preintegrations keep their own
+  /// samples), before Start() the last EstimatorOptions::max_imu_buffer_s. Updates propagated()
+  /// while tracking. Non-finite or not strictly increasing samples are rejected and ignored.
+  Status AddImu(const ImuSample& sample) override;
+
+  /// Starts from the initializer's estimate. `frames` are the tracked frames of (at least) the
+  /// estimate's keyframes, matched by time (TrackedFrame::t == KeyframeState::t_cam); the newest
+  /// EstimatorOptions::window_size keyframes form the window, their landmarks come from
+  /// InitEstimate::points_w. The IMU must already cover the keyframes.
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) override;
+
+  /// Adds the next frame (after the newest state), optimizes and marginalizes. While not tracking
+  /// this returns an error Status. A frame with no features is accepted (IMU only, merged into the
+  /// next frame) and counts as a weak frame (EstimatorOptions::max_weak_frames). When the frame
+  /// makes the estimator fail, the error Status carries failure_message() and status() is kFailed.
+  /// Features must be ordered by strictly increasing id with finite coordinates and velocities.
+  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame) override;
+
+  EstimatorStatus status() const override;
+  EstimatorFailure failure() const override;
+  /// Human-readable detail of the failure (empty while tracking).
+  const std::string& failure_message() const override;
+  /// The newest state propagated with the IMU to the latest sample (unset unless tracking).
+  const std::optional<PropagatedState>& propagated() const override;
+  /// IMU time (t_cam + td) that the latest IMU sample must reach before AddFrame(t_cam).
+  double RequiredImuTime(double t_cam) const override;
+
+  /// Forgets the window, the prior and the buffered IMU (options and sensors kept).
+  void Reset() override;
+
+ private:
+  struct Impl;
+  explicit SlidingWindowEstimator(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace vio
