@@ -121,6 +121,14 @@ TEST(ImuBufferTest, PreintegrationIsIdenticalWithOrWithoutTheSampleBeforeATiedSt
   EXPECT_EQ(a->covariance(), b->covariance());
 }
 
+TEST(ImuBufferTest, AfterIsTheFirstSampleStampedLater) {
+  const ImuBuffer buffer = Uniform(11);
+  EXPECT_EQ(buffer.After(buffer[3].t)->t, buffer[4].t);  // a tie is not "after"
+  EXPECT_EQ(buffer.After(0.0123)->t, buffer[3].t);
+  EXPECT_EQ(buffer.After(-1.0)->t, buffer[0].t);
+  EXPECT_TRUE(buffer.After(buffer.back().t) == buffer.end());
+}
+
 TEST(ImuBufferTest, SampleAtInterpolatesAgainstTheAnalyticValue) {
   const ImuBuffer buffer = Uniform(11);
   for (double t : {0.0, 0.0031, 0.0125, 0.049, buffer.back().t}) {

@@ -47,10 +47,14 @@ ImuBuffer::const_iterator ImuBuffer::FirstAtOrAfter(double t) const {
   return std::lower_bound(samples_.begin(), samples_.end(), t, [](const ImuSample& s, double time) { return s.t < time; });
 }
 
+ImuBuffer::const_iterator ImuBuffer::After(double t) const {
+  return std::upper_bound(samples_.begin(), samples_.end(), t, [](double time, const ImuSample& s) { return time < s.t; });
+}
+
 bool ImuBuffer::Covers(double t) const { return !samples_.empty() && samples_.front().t <= t && samples_.back().t >= t; }
 
 std::vector<ImuSample> ImuBuffer::Slice(double t0, double t1) const {
-  auto first = std::upper_bound(samples_.begin(), samples_.end(), t0, [](double t, const ImuSample& s) { return t < s.t; });
+  auto first = After(t0);
   if (first != samples_.begin()) --first;
   auto last = FirstAtOrAfter(t1);
   if (last != samples_.end()) ++last;
@@ -74,7 +78,7 @@ double ImuBuffer::LongestGap(double t0, double t1) const {
 
 std::optional<Eigen::Quaterniond> ImuBuffer::IntegrateRotation(double t0, double t1, const Eigen::Vector3d& bg) const {
   if (samples_.size() < 2 || !(t1 > t0) || !Covers(t0) || !Covers(t1)) return std::nullopt;
-  auto it = std::upper_bound(samples_.begin(), samples_.end(), t0, [](double t, const ImuSample& s) { return t < s.t; });
+  auto it = After(t0);
   ImuSample a = InterpolateImu(*std::prev(it), *it, t0);
   Eigen::Quaterniond q_0_1 = Eigen::Quaterniond::Identity();
   for (;; ++it) {

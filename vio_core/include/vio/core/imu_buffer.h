@@ -1,9 +1,10 @@
 #pragma once
 // The one IMU buffer: samples in strictly increasing time, checked on the way in, and the reads
 // the stages make of them (coverage, slices for preintegration, interpolated samples, gaps, gyro
-// rotation). Who owns it: each stage that takes IMU (the initializer, the sliding-window
-// estimator) holds one and fills it through its AddImu(); the pipeline holds one for frame
-// release and the gyro prior. Not thread-safe.
+// rotation). Who owns it: the caller of the stages. VioPipeline holds the one buffer, fills it in
+// AddImu and trims it (TrimBefore(ImuNeededFrom(...))); the initializer and the estimators hold
+// no IMU and read this buffer through the const ImuBuffer& their calls take. A direct user of a
+// stage owns an ImuBuffer and passes it likewise. Not thread-safe.
 
 #include <cstddef>
 #include <deque>
@@ -44,6 +45,9 @@ class ImuBuffer {
   const ImuSample& operator[](std::size_t i) const { return samples_[i]; }
   const_iterator begin() const { return samples_.begin(); }
   const_iterator end() const { return samples_.end(); }
+
+  /// The first sample stamped after t (end() if none).
+  const_iterator After(double t) const;
 
   /// Some sample at or before t and some at or after it.
   bool Covers(double t) const;
