@@ -153,4 +153,3 @@ backend:
     max_rotation_jump_deg: 30.0
     max_velocity_jump_m_s: 2.0
     max_imu_gap_s: 0.05              # longer gaps between IMU samples fail
-    max_imu_buffer_s: 30.0           # IMU kept before Start()

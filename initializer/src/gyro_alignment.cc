@@ -43,20 +43,6 @@ Eigen::Matrix4d RightMultiplication(const Eigen::Quaterniond& q) {
   return m;
 }
 
-// IMU samples covering [t_begin, t_end], with one sample of margin on each side when available.
-std::vector<ImuSample> SliceImu(const std::vector<ImuSample>& imu, double t_begin, double t_end) {
-  auto by_time = [](const ImuSample& s, double t) { return s.t < t; };
-  auto first = std::lower_bound(imu.begin(), imu.end(), t_begin, by_time);
-  auto last = std::lower_bound(imu.begin(), imu.end(), t_end, by_time);
-  if (first != imu.begin()) --first;
-  if (last != imu.end()) ++last;
-  return std::vector<ImuSample>(first, last);
-}
-
-bool Covered(const std::vector<ImuSample>& imu, double t) {
-  return !imu.empty() && imu.front().t <= t && imu.back().t >= t;
-}
-
 class GyroBiasPrior {
  public:
   GyroBiasPrior(const Eigen::Vector3d& bg, double sigma) : bg_(bg), inv_sigma_(1.0 / sigma) {}
@@ -193,7 +179,7 @@ double RobustFeatureSigma(const std::vector<TrackedFrame>& frames, const SfmResu
 }  // namespace
 
 StatusOr<std::vector<ImuPreintegration>> PreintegrateKeyframes(const std::vector<CameraKeyframe>& keyframes,
-                                                               const std::vector<ImuSample>& imu, double td,
+                                                               const ImuBuffer& imu, double td,
                                                                const ImuNoise& noise, const Eigen::Vector3d& bg,
                                                                const Eigen::Vector3d& ba) {
   std::vector<ImuPreintegration> pims;
@@ -203,7 +189,7 @@ StatusOr<std::vector<ImuPreintegration>> PreintegrateKeyframes(const std::vector
     const double t_begin = CameraToImuTime(keyframes[k].t_cam, td);
     const double t_end = CameraToImuTime(keyframes[k + 1].t_cam, td);
     StatusOr<ImuPreintegration> pim =
-        ImuPreintegration::Create(SliceImu(imu, t_begin, t_end), t_begin, t_end, noise, bg, ba);
+        ImuPreintegration::Create(imu.Slice(t_begin, t_end), t_begin, t_end, noise, bg, ba);
     if (!pim.ok()) {
       return Status::Error("keyframe interval " + std::to_string(k) + ": " + pim.status().message());
     }
@@ -262,7 +248,7 @@ LinearRotationResult SolveExtrinsicRotationLinear(const std::vector<Eigen::Quate
   return result;
 }
 
-GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes, const std::vector<ImuSample>& imu,
+GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes, const ImuBuffer& imu,
                                    const ImuNoise& noise, const GyroAlignmentOptions& options,
                                    const GyroAlignmentGuess& guess) {
   GyroAlignmentResult result;
@@ -281,8 +267,8 @@ GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes,
     // Keyframes whose shifted stamps the IMU covers.
     int first = 0;
     int last = static_cast<int>(keyframes.size()) - 1;
-    while (first <= last && !Covered(imu, CameraToImuTime(keyframes[first].t_cam, td0))) ++first;
-    while (last >= first && !Covered(imu, CameraToImuTime(keyframes[last].t_cam, td0))) --last;
+    while (first <= last && !imu.Covers(CameraToImuTime(keyframes[first].t_cam, td0))) ++first;
+    while (last >= first && !imu.Covers(CameraToImuTime(keyframes[last].t_cam, td0))) --last;
     if (last - first + 1 < 3) {
       return fail(InitFailure::kNotEnoughImu, "IMU does not cover 3 keyframes at td = " + std::to_string(td0) + " s");
     }
@@ -349,7 +335,7 @@ GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes,
 }
 
 VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& frames, const SfmResult& sfm,
-                                               const GyroAlignmentResult& stage1, const std::vector<ImuSample>& imu,
+                                               const GyroAlignmentResult& stage1, const ImuBuffer& imu,
                                                const ImuNoise& noise, double focal_length_px,
                                                const GyroAlignmentOptions& options, const GyroAlignmentGuess& guess) {
   VisualGyroRefinement out;

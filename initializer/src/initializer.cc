@@ -19,8 +19,6 @@
 namespace vio {
 namespace {
 
-// IMU older than the window by more than the largest plausible time offset plus this is dropped (s).
-constexpr double kImuRetentionMargin = 0.1;
 // A static window must span at least this fraction of StaticStartOptions::window_s.
 constexpr double kStaticWindowFill = 0.9;
 // The image motion needs this many common features to call the images still: its noise floor
@@ -46,10 +44,6 @@ Status CheckFrame(const TrackedFrame& frame, const std::optional<double>& last_t
     }
   }
   return Status::Ok();
-}
-
-bool ImuCovers(const std::vector<ImuSample>& imu, double t) {
-  return !imu.empty() && imu.front().t <= t && imu.back().t >= t;
 }
 
 double MaxStd(const Eigen::Vector3d& sum, const Eigen::Vector3d& sq_sum, int n) {
@@ -97,20 +91,7 @@ StatusOr<Initializer> Initializer::Create(const InitializerOptions& options, con
 
 void Initializer::Reset() { *this = Initializer(options_, sensors_); }
 
-Status Initializer::AddImu(const ImuSample& sample) {
-  if (!std::isfinite(sample.t) || !sample.gyro.allFinite() || !sample.accel.allFinite()) {
-    return Status::Error("IMU sample at t = " + std::to_string(sample.t) + " s is not finite");
-  }
-  if (!imu_.empty() && !(sample.t > imu_.back().t)) {
-    return Status::Error("IMU sample at t = " + std::to_string(sample.t) + " s is not after the previous one (" +
-                         std::to_string(imu_.back().t) + " s)");
-  }
-  if (done()) return Status::Ok();
-  imu_.push_back(sample);
-  return Status::Ok();
-}
-
-Status Initializer::AddFrame(const TrackedFrame& frame) {
+Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
   const Status check = CheckFrame(frame, last_frame_t_);
   if (!check.ok()) return check;
   last_frame_t_ = frame.t;
@@ -118,7 +99,7 @@ Status Initializer::AddFrame(const TrackedFrame& frame) {
   if (!first_frame_t_) first_frame_t_ = frame.t;
   result_.data_time_s = frame.t - *first_frame_t_;
 
-  if (UpdateStatic(frame)) {
+  if (UpdateStatic(frame, imu)) {
     // Nothing to learn from a still window but the priors: start the window at the latest frame.
     window_.assign(1, frame);
     previous_.reset();
@@ -127,7 +108,6 @@ Status Initializer::AddFrame(const TrackedFrame& frame) {
     result_.reason = InitFailure::kNone;
     result_.message = "static: waiting for motion";
     result_.num_keyframes = 1;
-    TrimImu();
     return Status::Ok();
   }
   if (result_.status == InitStatus::kStaticWaitingForMotion) {
@@ -140,7 +120,7 @@ Status Initializer::AddFrame(const TrackedFrame& frame) {
     if (static_cast<int>(window_.size()) > options_.keyframes.max_keyframes) window_.erase(window_.begin());
     result_.num_keyframes = static_cast<int>(window_.size());
     if (static_cast<int>(window_.size()) >= options_.keyframes.min_keyframes) {
-      Attempt();
+      Attempt(imu);
     } else {
       result_.reason = InitFailure::kTooFewKeyframes;
       result_.message = std::to_string(window_.size()) + " of " + std::to_string(options_.keyframes.min_keyframes) +
@@ -154,11 +134,10 @@ Status Initializer::AddFrame(const TrackedFrame& frame) {
                       ToString(result_.reason) + (result_.message.empty() ? "" : " (" + result_.message + ")");
     result_.reason = InitFailure::kTimedOut;
   }
-  TrimImu();
   return Status::Ok();
 }
 
-bool Initializer::UpdateStatic(const TrackedFrame& frame) {
+bool Initializer::UpdateStatic(const TrackedFrame& frame, const ImuBuffer& imu) {
   const StaticStartOptions& opt = options_.static_start;
   if (!opt.enabled) return false;
   recent_frames_.push_back(frame);
@@ -175,9 +154,9 @@ bool Initializer::UpdateStatic(const TrackedFrame& frame) {
   Eigen::Vector3d g_sum = Eigen::Vector3d::Zero(), g_sq = Eigen::Vector3d::Zero();
   Eigen::Vector3d a_sum = Eigen::Vector3d::Zero(), a_sq = Eigen::Vector3d::Zero();
   int n = 0;
-  for (auto it = std::lower_bound(imu_.begin(), imu_.end(), oldest.t,
+  for (auto it = std::lower_bound(imu.begin(), imu.end(), oldest.t,
                                   [](const ImuSample& s, double t) { return s.t < t; });
-       it != imu_.end() && it->t <= frame.t; ++it) {
+       it != imu.end() && it->t <= frame.t; ++it) {
     g_sum += it->gyro;
     g_sq += it->gyro.cwiseProduct(it->gyro);
     a_sum += it->accel;
@@ -196,9 +175,7 @@ bool Initializer::UpdateStatic(const TrackedFrame& frame) {
     static_begin_ = oldest.t;
     static_last_imu_t_ = oldest.t - 1e-9;
   }
-  for (auto it = std::upper_bound(imu_.begin(), imu_.end(), static_last_imu_t_,
-                                  [](double t, const ImuSample& s) { return t < s.t; });
-       it != imu_.end() && it->t <= frame.t; ++it) {
+  for (auto it = imu.After(static_last_imu_t_); it != imu.end() && it->t <= frame.t; ++it) {
     static_gyro_sum_ += it->gyro;
     static_gyro_sq_sum_ += it->gyro.cwiseProduct(it->gyro);
     static_accel_sum_ += it->accel;
@@ -227,16 +204,6 @@ bool Initializer::IsKeyframe(const TrackedFrame& frame) const {
          frame.t - last.t >= options_.keyframes.max_interval_s;
 }
 
-void Initializer::TrimImu() {
-  double oldest = last_frame_t_.value_or(0.0);
-  if (!window_.empty()) oldest = std::min(oldest, window_.front().t);
-  if (!recent_frames_.empty()) oldest = std::min(oldest, recent_frames_.front().t);
-  const double keep_from = oldest - std::abs(sensors_.td) - options_.gyro.max_abs_td_s - kImuRetentionMargin;
-  const auto first_kept = std::lower_bound(imu_.begin(), imu_.end(), keep_from,
-                                           [](const ImuSample& s, double t) { return s.t < t; });
-  imu_.erase(imu_.begin(), first_kept);
-}
-
 bool Initializer::AgreesWith(const InitEstimate& a, const InitEstimate& b) const {
   const ConvergenceOptions& c = options_.convergence;
   if (so3::AngularDistance(a.T_b_c.q(), b.T_b_c.q()) * 180.0 / M_PI > c.max_rotation_change_deg) return false;
@@ -257,7 +224,7 @@ bool Initializer::AgreesWith(const InitEstimate& a, const InitEstimate& b) const
   return std::abs(length_a / length_b - 1.0) <= c.max_scale_change_relative;
 }
 
-void Initializer::Attempt() {
+void Initializer::Attempt(const ImuBuffer& imu) {
   ++result_.attempts;
   StageTimes times;
   const Clock::time_point start = Clock::now();
@@ -294,7 +261,7 @@ void Initializer::Attempt() {
     guess.bg = result_.static_prior->bg;
     guess.bg_prior_sigma = std::hypot(result_.static_prior->bg_sigma.maxCoeff(), options_.static_start.gyro_bias_prior_sigma);
   }
-  GyroAlignmentResult gyro = AlignGyroscope(sfm.keyframes, imu_, sensors_.imu_noise, options_.gyro, guess);
+  GyroAlignmentResult gyro = AlignGyroscope(sfm.keyframes, imu, sensors_.imu_noise, options_.gyro, guess);
   times.gyro_ms = MillisecondsSince(stage);
   if (gyro.failure != InitFailure::kNone) return finish(gyro.failure, "stage 1: " + gyro.message);
 
@@ -304,7 +271,7 @@ void Initializer::Attempt() {
   std::vector<CameraKeyframe> all_keyframes = sfm.keyframes;
   std::map<FeatureId, Eigen::Vector3d> points_c0 = sfm.points_c0;
   if (options_.gyro.joint_refinement_iterations > 0) {
-    const VisualGyroRefinement joint = RefineWithVisualGyroscope(window_, sfm, gyro, imu_, sensors_.imu_noise,
+    const VisualGyroRefinement joint = RefineWithVisualGyroscope(window_, sfm, gyro, imu, sensors_.imu_noise,
                                                                  sensors_.focal_length_px, options_.gyro, guess);
     if (joint.usable) {
       GyroAlignmentGuess refined_guess = guess;
@@ -313,7 +280,7 @@ void Initializer::Attempt() {
       refined_guess.bg = joint.bg;
       refined_guess.use_linear_rotation = false;
       GyroAlignmentResult refined =
-          AlignGyroscope(joint.keyframes, imu_, sensors_.imu_noise, options_.gyro, refined_guess);
+          AlignGyroscope(joint.keyframes, imu, sensors_.imu_noise, options_.gyro, refined_guess);
       if (refined.failure == InitFailure::kNone) {
         gyro = std::move(refined);
         all_keyframes = joint.keyframes;
@@ -329,14 +296,14 @@ void Initializer::Attempt() {
   stage = Clock::now();
   int first = gyro.first_keyframe;
   int last = gyro.first_keyframe + gyro.num_keyframes - 1;
-  while (first <= last && !ImuCovers(imu_, CameraToImuTime(all_keyframes[first].t_cam, gyro.td))) ++first;
-  while (last >= first && !ImuCovers(imu_, CameraToImuTime(all_keyframes[last].t_cam, gyro.td))) --last;
+  while (first <= last && !imu.Covers(CameraToImuTime(all_keyframes[first].t_cam, gyro.td))) ++first;
+  while (last >= first && !imu.Covers(CameraToImuTime(all_keyframes[last].t_cam, gyro.td))) --last;
   if (last - first + 1 < 3) {
     return finish(InitFailure::kNotEnoughImu, "IMU does not cover 3 keyframes at td = " + std::to_string(gyro.td) + " s");
   }
   const std::vector<CameraKeyframe> keyframes(all_keyframes.begin() + first, all_keyframes.begin() + last + 1);
   StatusOr<std::vector<ImuPreintegration>> pims =
-      PreintegrateKeyframes(keyframes, imu_, gyro.td, sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
+      PreintegrateKeyframes(keyframes, imu, gyro.td, sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
   if (!pims.ok()) return finish(InitFailure::kNotEnoughImu, pims.status().message());
   InertialAlignmentInput input;
   input.keyframes = &keyframes;
@@ -350,7 +317,7 @@ void Initializer::Attempt() {
     const double t_b0 = CameraToImuTime(keyframes.front().t_cam, gyro.td);
     if (t_b0 > result_.static_prior->t_end + 1e-3) {
       StatusOr<ImuPreintegration> carry = ImuPreintegration::Create(
-          imu_, result_.static_prior->t_end, t_b0, sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
+          imu.Slice(result_.static_prior->t_end, t_b0), result_.static_prior->t_end, t_b0, sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
       if (carry.ok()) R_b0_bs = carry->delta_q().toRotationMatrix().transpose();
     }
     input.gravity_direction_prior_c0 = R_c0_b0 * R_b0_bs * result_.static_prior->gravity_direction_b;

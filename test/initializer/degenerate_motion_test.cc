@@ -21,6 +21,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/initializer/initializer.h"
 #include "vio/sim/simulator.h"
@@ -132,13 +133,14 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq) {
   CHECK(init.ok()) << init.status().message();
   const std::vector<ImuSample> imu = seq.ImuSamples();
   size_t next_imu = 0;
+  ImuBuffer buffer;
   RunOutcome run;
   for (const sim::FeatureFrame* frame : seq.CameraFrames(0)) {
     const double t = seq.ToSeconds(frame->t_ns);
     for (; next_imu < imu.size() && imu[next_imu].t <= t; ++next_imu) {
-      EXPECT_TRUE(init->AddImu(imu[next_imu]).ok());
+      EXPECT_TRUE(buffer.Add(imu[next_imu]).ok());
     }
-    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, sim::PixelSource::kNoisy)).ok());
+    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, sim::PixelSource::kNoisy), buffer).ok());
     const InitResult& r = init->result();
     ++run.reason_counts[r.reason];
     ++run.frames;

@@ -13,6 +13,7 @@
 
 #include "sim_fixture.h"
 #include "test_util.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/initializer/initializer.h"
 
 namespace vio {
@@ -36,6 +37,7 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, con
   CHECK(init.ok()) << init.status().message();
   const std::vector<ImuSample> imu = seq.ImuSamples();
   size_t next_imu = 0;
+  ImuBuffer buffer;
   RunOutcome outcome;
   outcome.t_start = start_s;
   for (const sim::FeatureFrame* frame : seq.CameraFrames(0)) {
@@ -44,11 +46,11 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, con
     // The IMU up to the frame's stamp: a real driver delivers both clocks as they come.
     while (next_imu < imu.size() && imu[next_imu].t <= t) {
       if (imu[next_imu].t >= start_s - 0.5) {
-        EXPECT_TRUE(init->AddImu(imu[next_imu]).ok());
+        EXPECT_TRUE(buffer.Add(imu[next_imu]).ok());
       }
       ++next_imu;
     }
-    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, noisy ? sim::PixelSource::kNoisy : sim::PixelSource::kIdeal)).ok());
+    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, noisy ? sim::PixelSource::kNoisy : sim::PixelSource::kIdeal), buffer).ok());
     if (init->done()) break;
   }
   outcome.result = init->result();

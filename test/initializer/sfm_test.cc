@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_fixture.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/initializer/gyro_alignment.h"
 #include "vio/initializer/sfm.h"
 
@@ -124,7 +125,7 @@ TEST(VisualGyroRefinement, RemovesTheRotationDriftOfTheSfm) {
   const double f = seq.truth.cameras[0].params[0];
   const SfmResult sfm = RunSfm(frames, f, SfmOptions());
   ASSERT_EQ(sfm.failure, InitFailure::kNone) << sfm.message;
-  const std::vector<ImuSample> imu = seq.ImuSamples();
+  const ImuBuffer imu = ImuBuffer::FromSamples(seq.ImuSamples()).value();
   const GyroAlignmentOptions options;
   const GyroAlignmentGuess guess;
   const GyroAlignmentResult stage1 = AlignGyroscope(sfm.keyframes, imu, seq.truth.imu.noise, options, guess);

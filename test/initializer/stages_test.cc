@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_fixture.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/initializer/gyro_alignment.h"
 #include "vio/initializer/gyro_rotation_factor.h"
@@ -224,7 +225,7 @@ TEST_P(StagesOnTruePoses, RecoverCalibrationScaleAndGravity) {
   const std::vector<CameraKeyframe> kfs =
       test::TruthKeyframes(seq, start, 30, 6, sfm_scale, 0.02 * M_PI / 180.0, 0.001 * sfm_scale, c.seed);
   ASSERT_EQ(kfs.size(), 30u);
-  const std::vector<ImuSample> imu = seq.ImuSamples();
+  const ImuBuffer imu = ImuBuffer::FromSamples(seq.ImuSamples()).value();
   const CameraCalibration& cam = seq.truth.cameras[0];
 
   GyroAlignmentOptions gyro_options;
@@ -295,8 +296,9 @@ TEST(StagesOnTruePoses, ConstantOrientationGivesNotEnoughRotation) {
   std::vector<CameraKeyframe> kfs = test::TruthKeyframes(seq, 2.0, 20, 2, 1.0, 0.0, 0.0, 9);
   for (CameraKeyframe& kf : kfs) kf.T_c0_c = Pose(Eigen::Quaterniond::Identity(), kf.T_c0_c.p());
   // IMU of a body that does not rotate either: only the bias and noise remain.
-  std::vector<ImuSample> imu = seq.ImuSamples();
-  for (ImuSample& s : imu) s.gyro = seq.bg0;
+  std::vector<ImuSample> samples = seq.ImuSamples();
+  for (ImuSample& s : samples) s.gyro = seq.bg0;
+  const ImuBuffer imu = ImuBuffer::FromSamples(samples).value();
   const GyroAlignmentResult g = AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
   EXPECT_EQ(g.failure, InitFailure::kNotEnoughRotation) << ToString(g.failure);
 }

@@ -14,6 +14,7 @@
 
 #include "sim_fixture.h"
 #include "test_util.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/frontend/feature_tracker.h"
 #include "vio/initializer/initializer.h"
 #include "vio/io/euroc.h"
@@ -43,6 +44,7 @@ TEST(StaticStart, EurocMicroReportsStaticAndPriors) {
   const std::vector<io::ImuRecord>& imu = dataset->imu();
   const std::vector<io::ImageRecord>& images = dataset->images(0);
   size_t next_imu = 0;
+  ImuBuffer buffer;
   bool static_seen = false;
   for (const io::ImageRecord& image : images) {
     while (next_imu < imu.size() && imu[next_imu].t_ns <= image.t_ns) {
@@ -50,14 +52,14 @@ TEST(StaticStart, EurocMicroReportsStaticAndPriors) {
       s.t = NsToSeconds(imu[next_imu].t_ns);
       s.gyro = imu[next_imu].gyro;
       s.accel = imu[next_imu].accel;
-      ASSERT_TRUE(init->AddImu(s).ok());
+      ASSERT_TRUE(buffer.Add(s).ok());
       ++next_imu;
     }
     const cv::Mat gray = cv::imread(image.path, cv::IMREAD_GRAYSCALE);
     ASSERT_FALSE(gray.empty()) << image.path;
     StatusOr<TrackedFrame> frame = tracker->Process(NsToSeconds(image.t_ns), gray);
     ASSERT_TRUE(frame.ok()) << frame.status().message();
-    ASSERT_TRUE(init->AddFrame(*frame).ok());
+    ASSERT_TRUE(init->AddFrame(*frame, buffer).ok());
     static_seen = static_seen || init->result().status == InitStatus::kStaticWaitingForMotion;
   }
   const InitResult& r = init->result();
@@ -152,12 +154,13 @@ TEST(StaticStart, PadThenFlightUsesTheStaticPeriodAndInitializes) {
 
   const std::vector<ImuSample> imu = seq.ImuSamples();
   size_t next_imu = 0;
+  ImuBuffer buffer;
   int standing_frames = 0, standing_static = 0, flying_static = 0;
   const double t_first = seq.ToSeconds(seq.CameraFrames(0).front()->t_ns);
   for (const sim::FeatureFrame* frame : seq.CameraFrames(0)) {
     const double t = seq.ToSeconds(frame->t_ns);
-    for (; next_imu < imu.size() && imu[next_imu].t <= t; ++next_imu) ASSERT_TRUE(init->AddImu(imu[next_imu]).ok());
-    ASSERT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, sim::PixelSource::kNoisy)).ok());
+    for (; next_imu < imu.size() && imu[next_imu].t <= t; ++next_imu) ASSERT_TRUE(buffer.Add(imu[next_imu]).ok());
+    ASSERT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, sim::PixelSource::kNoisy), buffer).ok());
     const bool is_static = init->result().status == InitStatus::kStaticWaitingForMotion;
     // Standing: once a whole stillness window lies behind; flying: once the circle runs at speed.
     const double t_imu = t + cam.td;

@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 
 #include "vio/backend/estimator.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/sim/simulator.h"
 #include "vio/sim/tracked_frames.h"
@@ -131,18 +132,20 @@ SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::SimulatedSeque
   run.td_handoff = handoff.td;
   const std::vector<ImuSample> imu = seq.ImuSamples();
   size_t next_imu = 0;
+  ImuBuffer buffer;  // the run's IMU, read by the estimator
   auto feed_imu_until = [&](double t) {
     while (next_imu < imu.size() && imu[next_imu].t <= t) {
-      const Status s = estimator->AddImu(imu[next_imu++]);
+      const Status s = buffer.Add(imu[next_imu++]);
       if (!s.ok()) run.last_error = s.message();
     }
     if (next_imu < imu.size()) {
-      const Status s = estimator->AddImu(imu[next_imu++]);  // one sample past t brackets it
+      const Status s = buffer.Add(imu[next_imu++]);  // one sample past t brackets it
       if (!s.ok()) run.last_error = s.message();
     }
+    estimator->Propagate(buffer);
   };
   feed_imu_until(handoff.keyframes.back().t_cam + handoff.td);
-  const Status started = estimator->Start(handoff, frames);
+  const Status started = estimator->Start(handoff, frames, buffer);
   if (!started.ok()) {
     run.last_error = started.message();
     run.final_status = estimator->status();
@@ -151,7 +154,7 @@ SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::SimulatedSeque
   for (const TrackedFrame& frame : frames) {
     if (frame.t <= handoff.keyframes.back().t_cam) continue;
     feed_imu_until(estimator->RequiredImuTime(frame.t));
-    StatusOr<EstimatorFrameOutput> out = estimator->AddFrame(frame);
+    StatusOr<EstimatorFrameOutput> out = estimator->AddFrame(frame, buffer);
     if (!out.ok()) {
       ++run.rejected_frames;
       run.last_error = out.status().message();

@@ -25,6 +25,7 @@
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgcodecs.hpp>
 
+#include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
 #include "vio/frontend/feature_tracker.h"
@@ -132,6 +133,7 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   const double t0 = vio::NsToSeconds(data.images(0).front().t_ns) + start_s;
   size_t next_imu = 0;
   const auto& imu = data.imu();
+  vio::ImuBuffer buffer;
   for (const vio::TrackedFrame& tracked_frame : tracked.frames) {
     const double t_cam = tracked_frame.t + shift_s;
     if (t_cam < t0) continue;
@@ -141,13 +143,14 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
         s.t = vio::NsToSeconds(imu[next_imu].t_ns);
         s.gyro = imu[next_imu].gyro;
         s.accel = imu[next_imu].accel;
-        init->AddImu(s);
+        const vio::Status added = buffer.Add(s);
+        if (!added.ok()) LOG(WARNING) << added.message();
       }
       ++next_imu;
     }
     vio::TrackedFrame frame = tracked_frame;
     frame.t = t_cam;
-    init->AddFrame(frame);
+    init->AddFrame(frame, buffer);
     if (init->done()) break;
   }
   const vio::InitResult& r = init->result();

@@ -10,15 +10,12 @@
 #include <glog/logging.h>
 
 #include "vio/backend/estimator.h"
-#include "vio/core/so3.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/core/time.h"
 
 namespace vio {
 namespace {
 
-/// IMU kept before the oldest frame that may still need it, beyond the time-offset bounds (s):
-/// covers the integration step around the first sample.
-constexpr double kImuRetentionMargin = 0.1;
 /// Two stamps closer than this are the same frame (s); stamps come from integer nanoseconds.
 constexpr double kSameStampTolerance = 1e-6;
 
@@ -32,24 +29,6 @@ std::string SecondsText(double t) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.6f", t);
   return buffer;
-}
-
-/// Rotation of the body at t1 in the body at t0 from the bias-corrected gyro (midpoint rule);
-/// unset unless `imu` covers [t0, t1].
-std::optional<Eigen::Quaterniond> IntegrateGyro(const std::deque<ImuSample>& imu, double t0, double t1,
-                                                const Eigen::Vector3d& bg) {
-  if (imu.size() < 2 || !(t1 > t0) || t0 < imu.front().t || t1 > imu.back().t) return std::nullopt;
-  auto it = std::upper_bound(imu.begin(), imu.end(), t0, [](double t, const ImuSample& s) { return t < s.t; });
-  ImuSample a = InterpolateImu(*std::prev(it), *it, t0);
-  Eigen::Quaterniond q_0_1 = Eigen::Quaterniond::Identity();
-  for (;; ++it) {
-    const ImuSample b = it->t >= t1 ? InterpolateImu(*std::prev(it), *it, t1) : *it;
-    const Eigen::Vector3d omega = 0.5 * (a.gyro + b.gyro) - bg;
-    q_0_1 = q_0_1 * so3::ExpQuaternion(omega * (b.t - a.t));
-    if (b.t >= t1) break;
-    a = b;
-  }
-  return q_0_1.normalized();
 }
 
 /// The initializer's state of its newest keyframe, in the estimator's output form.
@@ -123,7 +102,7 @@ struct VioPipeline::Impl {
   void Track(const TrackedFrame& frame, PipelineFrameOutput* out);
   void RecoverFromFailure(const TrackedFrame& frame, PipelineFrameOutput* out);
   /// Starts the initializer over with `first_frame_t` as its first frame time.
-  void RestartInitializer(double first_frame_t);
+  void RestartInitializer();
   void Reject(const std::string& message, PipelineFrameOutput* out);
   void CopyInitState(PipelineFrameOutput* out) const;
   void TrimImu();
@@ -141,9 +120,9 @@ struct VioPipeline::Impl {
   std::optional<double> last_enqueued_t;
   /// Stamp of the last frame the tracker (or the caller) delivered tracked.
   std::optional<double> last_tracked_t;
-  /// The pipeline's own copy of the recent IMU: frame release, gyro prediction, and replay into
-  /// the estimator at hand-over and into the initializer after a reset.
-  std::deque<ImuSample> imu;
+  /// The one IMU buffer: frame release and the gyro prior here, read (never copied) by the
+  /// initializer and the estimator; trimmed to what the oldest frame still in play may need.
+  ImuBuffer imu;
   /// Frames given to the initializer, as far back as its window may reach.
   std::deque<TrackedFrame> recent_frames;
   std::optional<EstimatorFrameOutput> last_estimate;
@@ -182,21 +161,14 @@ VioPipeline::~VioPipeline() = default;
 
 Status VioPipeline::AddImu(const ImuSample& sample) {
   Impl& p = *impl_;
-  if (!std::isfinite(sample.t) || !sample.gyro.allFinite() || !sample.accel.allFinite()) {
+  if (Status added = p.imu.Add(sample); !added.ok()) {
     ++p.stats.imu_rejected;
-    return Status::Error("IMU sample at t = " + SecondsText(sample.t) + " s: not finite");
+    return added;
   }
-  if (!p.imu.empty() && !(sample.t > p.imu.back().t)) {
-    ++p.stats.imu_rejected;
-    return Status::Error("IMU sample at t = " + SecondsText(sample.t) + " s: not after the previous one (" +
-                         SecondsText(p.imu.back().t) + " s)");
-  }
-  p.imu.push_back(sample);
-  const Status forwarded = p.tracking ? p.estimator->AddImu(sample) : p.initializer.AddImu(sample);
-  if (!forwarded.ok()) LOG(WARNING) << (p.tracking ? "estimator: " : "initializer: ") << forwarded.message();
+  if (p.tracking) p.estimator->Propagate(p.imu);
   p.TrimImu();
   p.ProcessReady(false);
-  return forwarded;
+  return Status::Ok();
 }
 
 Status VioPipeline::AddImage(double t_cam, const cv::Mat& image) {
@@ -321,14 +293,14 @@ std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(double t_ca
     bg = initializer.result().static_prior->bg;
   }
   const std::optional<Eigen::Quaterniond> q_bprev_bcurr =
-      IntegrateGyro(imu, CameraToImuTime(*last_tracked_t, td), CameraToImuTime(t_cam, td), bg);
+      imu.IntegrateRotation(CameraToImuTime(*last_tracked_t, td), CameraToImuTime(t_cam, td), bg);
   if (!q_bprev_bcurr) return std::nullopt;
   return T_b_c.q().conjugate() * *q_bprev_bcurr * T_b_c.q();
 }
 
 void VioPipeline::Impl::Initialize(const TrackedFrame& frame, PipelineFrameOutput* out) {
   const Clock::time_point start = Clock::now();
-  const Status added = initializer.AddFrame(frame);
+  const Status added = initializer.AddFrame(frame, imu);
   out->times.initializer_ms = MsSince(start);
   CopyInitState(out);
   if (!added.ok()) {
@@ -346,7 +318,7 @@ void VioPipeline::Impl::Initialize(const TrackedFrame& frame, PipelineFrameOutpu
     LOG(WARNING) << "initializer gave up at t_cam = " << SecondsText(frame.t) << " s (" << ToString(result.reason)
                  << ": " << result.message << "); starting over";
     ++stats.initializer_restarts;
-    RestartInitializer(frame.t);
+    RestartInitializer();
   }
 }
 
@@ -364,23 +336,20 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
     }
   }
   estimator->Reset();
-  for (const ImuSample& s : imu) {
-    if (Status st = estimator->AddImu(s); !st.ok()) LOG(WARNING) << "hand-over: estimator: " << st.message();
-  }
-  const Status started = estimator->Start(estimate, window);
+  const Status started = estimator->Start(estimate, window, imu);
   if (!started.ok()) {
     out->times.estimator_ms = MsSince(start);
     out->message = "hand-over failed: " + started.message();
     LOG(WARNING) << out->message << "; starting the initializer over";
     ++stats.initializer_restarts;
-    RestartInitializer(recent_frames.back().t);
+    RestartInitializer();
     return;
   }
   tracking = true;
   ++stats.initializations;
   // Frames the initializer saw after its newest keyframe continue the estimator's window.
   for (const TrackedFrame* f : later) {
-    if (StatusOr<EstimatorFrameOutput> r = estimator->AddFrame(*f); !r.ok()) {
+    if (StatusOr<EstimatorFrameOutput> r = estimator->AddFrame(*f, imu); !r.ok()) {
       LOG(WARNING) << "hand-over: estimator rejected the frame at t_cam = " << SecondsText(f->t) << " s: "
                    << r.status().message();
     }
@@ -395,7 +364,7 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
 
 void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* out) {
   const Clock::time_point start = Clock::now();
-  StatusOr<EstimatorFrameOutput> result = estimator->AddFrame(frame);
+  StatusOr<EstimatorFrameOutput> result = estimator->AddFrame(frame, imu);
   out->times.estimator_ms = MsSince(start);
   CopyInitState(out);
   if (estimator->status() == EstimatorStatus::kFailed) {
@@ -421,23 +390,16 @@ void VioPipeline::Impl::RecoverFromFailure(const TrackedFrame& frame, PipelineFr
   tracking = false;
   last_estimate.reset();
   estimator->Reset();
-  RestartInitializer(frame.t);
+  RestartInitializer();
   // The failed frame is the new initializer's first.
   const Clock::time_point start = Clock::now();
-  if (initializer.AddFrame(frame).ok()) recent_frames.push_back(frame);
+  if (initializer.AddFrame(frame, imu).ok()) recent_frames.push_back(frame);
   out->times.initializer_ms = MsSince(start);
 }
 
-void VioPipeline::Impl::RestartInitializer(double first_frame_t) {
+void VioPipeline::Impl::RestartInitializer() {
   initializer.Reset();
   recent_frames.clear();
-  // The initializer needs the IMU from the first frame's exposure on, wherever td may put it.
-  const double from = CameraToImuTime(first_frame_t, sensors.camera0().td) - options.initializer.gyro.max_abs_td_s -
-                      kImuRetentionMargin;
-  for (const ImuSample& s : imu) {
-    if (s.t < from) continue;
-    if (Status st = initializer.AddImu(s); !st.ok()) LOG(WARNING) << "initializer: " << st.message();
-  }
 }
 
 void VioPipeline::Impl::Reject(const std::string& message, PipelineFrameOutput* out) {
@@ -461,9 +423,7 @@ void VioPipeline::Impl::TrimImu() {
   if (!queue.empty()) oldest_t_cam = std::min(oldest_t_cam, queue.front().t);
   if (!recent_frames.empty()) oldest_t_cam = std::min(oldest_t_cam, recent_frames.front().t);
   // While tracking, td is the estimator's, within the initializer's bound of the guess.
-  const double keep_from = oldest_t_cam - std::abs(sensors.camera0().td) - options.initializer.gyro.max_abs_td_s -
-                           kImuRetentionMargin;
-  while (imu.size() > 2 && imu[1].t < keep_from) imu.pop_front();
+  imu.TrimBefore(ImuNeededFrom(oldest_t_cam, sensors.camera0().td, options.initializer.gyro.max_abs_td_s));
 }
 
 void VioPipeline::Impl::TrimRecentFrames() {

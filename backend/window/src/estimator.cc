@@ -93,7 +93,6 @@ void SlidingWindowEstimator::Impl::Reset() {
   status = EstimatorStatus::kNotStarted;
   failure = EstimatorFailure::kNone;
   failure_message.clear();
-  imu.clear();
   frames.clear();
   landmarks.clear();
   extrinsic = ToPoseBlock(Pose());
@@ -104,73 +103,31 @@ void SlidingWindowEstimator::Impl::Reset() {
   propagated_last_sample.reset();
 }
 
-Status SlidingWindowEstimator::Impl::AddImu(const ImuSample& sample) {
-  if (!std::isfinite(sample.t) || !sample.gyro.allFinite() || !sample.accel.allFinite()) {
-    return Status::Error("IMU sample at " + Seconds(sample.t) + " is not finite (t, gyro or accel); ignored");
-  }
-  if (!imu.empty() && sample.t <= imu.back().t) {
-    return Status::Error("IMU sample at " + Seconds(sample.t) + " is not after the previous one at " +
-                         Seconds(imu.back().t) + "; ignored");
-  }
-  imu.push_back(sample);
-  if (status == EstimatorStatus::kTracking) {
-    PropagateTo(sample);
-  } else {
-    while (imu.size() > 2 && imu.back().t - imu[1].t > opts().max_imu_buffer_s) imu.pop_front();
-  }
-  return Status::Ok();
+Eigen::Vector3d SlidingWindowEstimator::Impl::GyroAt(const ImuBuffer& imu, double t) {
+  const std::optional<ImuSample> sample = imu.SampleAt(t);
+  CHECK(sample) << "GyroAt(" << t << "): the IMU does not cover it";
+  return sample->gyro;
 }
 
-std::vector<ImuSample> SlidingWindowEstimator::Impl::ImuSlice(double t0, double t1) const {
-  auto begin = std::upper_bound(imu.begin(), imu.end(), t0, [](double t, const ImuSample& s) { return t < s.t; });
-  if (begin != imu.begin()) --begin;
-  auto end = std::lower_bound(imu.begin(), imu.end(), t1, [](const ImuSample& s, double t) { return s.t < t; });
-  if (end != imu.end()) ++end;
-  return std::vector<ImuSample>(begin, end);
-}
-
-Eigen::Vector3d SlidingWindowEstimator::Impl::GyroAt(double t) const {
-  const std::vector<ImuSample> s = ImuSlice(t, t);
-  if (s.size() == 1) return s.front().gyro;
-  return InterpolateImu(s.front(), s.back(), std::clamp(t, s.front().t, s.back().t)).gyro;
-}
-
-double SlidingWindowEstimator::Impl::LongestImuGap(double t0, double t1) const {
-  const std::vector<ImuSample> s = ImuSlice(t0, t1);
-  double gap = 0.0;
-  for (size_t i = 1; i < s.size(); ++i) gap = std::max(gap, s[i].t - s[i - 1].t);
-  return gap;
-}
-
-void SlidingWindowEstimator::Impl::TrimImu() {
-  // Preintegrations keep their own samples: only the newest state's future needs the buffer.
-  const double t_keep = frames.back()->t_imu();
-  while (imu.size() > 1 && imu[1].t <= t_keep) imu.pop_front();
-}
-
-void SlidingWindowEstimator::Impl::PropagateFromNewest() {
+void SlidingWindowEstimator::Impl::PropagateFromNewest(const ImuBuffer& imu) {
   const FrameState& newest = *frames.back();
   propagated = PropagatedState{newest.t_imu(), newest.nav_state()};
-  const std::vector<ImuSample> s = ImuSlice(newest.t_imu(), newest.t_imu());
-  propagated_last_sample.reset();
-  if (s.empty()) return;
-  ImuSample start = s.size() == 1 ? s.front() : InterpolateImu(s.front(), s.back(), newest.t_imu());
-  start.t = newest.t_imu();
-  propagated_last_sample = start;
-  for (const ImuSample& sample : imu) {
-    if (sample.t > newest.t_imu()) PropagateTo(sample);
+  propagated_last_sample = imu.SampleAt(newest.t_imu());
+  Propagate(imu);
+}
+
+void SlidingWindowEstimator::Impl::Propagate(const ImuBuffer& imu) {
+  if (!propagated || !propagated_last_sample) return;
+  const FrameState& newest = *frames.back();
+  for (auto it = imu.After(propagated_last_sample->t); it != imu.end(); ++it) {
+    IntegrateStep(*propagated_last_sample, *it, newest.bg(), newest.ba(), &propagated->state);
+    propagated->t_imu = it->t;
+    propagated_last_sample = *it;
   }
 }
 
-void SlidingWindowEstimator::Impl::PropagateTo(const ImuSample& sample) {
-  if (!propagated || !propagated_last_sample || sample.t <= propagated_last_sample->t) return;
-  const FrameState& newest = *frames.back();
-  IntegrateStep(*propagated_last_sample, sample, newest.bg(), newest.ba(), &propagated->state);
-  propagated->t_imu = sample.t;
-  propagated_last_sample = sample;
-}
-
-Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& tracked) {
+Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& tracked,
+                                           const ImuBuffer& imu) {
   if (status != EstimatorStatus::kNotStarted) {
     return Status::Error("estimator Start(): already " + ToString(status) + "; call Reset() first");
   }
@@ -202,11 +159,11 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
   }
   const double t_first = keyframes.front().t_cam + estimate.td;
   const double t_last = keyframes.back().t_cam + estimate.td;
-  if (imu.empty() || imu.front().t > t_first || imu.back().t < t_last) {
+  if (!imu.Covers(t_first) || !imu.Covers(t_last)) {
     return Status::Error("estimator Start(): the IMU buffer does not cover the keyframes' IMU times [" +
                          Seconds(t_first) + ", " + Seconds(t_last) + "]");
   }
-  if (const double gap = LongestImuGap(t_first, t_last); gap > opts().max_imu_gap_s) {
+  if (const double gap = imu.LongestGap(t_first, t_last); gap > opts().max_imu_gap_s) {
     return Status::Error("estimator Start(): IMU gap of " + Seconds(gap) + " within the keyframes");
   }
 
@@ -218,12 +175,12 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
     state->td_ref = td;
     state->pose = ToPoseBlock(keyframes[k].T_w_b);
     state->speed_bias << keyframes[k].v_w_b, estimate.bg, estimate.ba;
-    state->gyro = GyroAt(state->t_imu());
+    state->gyro = GyroAt(imu, state->t_imu());
     state->num_features = static_cast<int>(matched[k]->features.size());
     if (k > 0) {
       const double t0 = frames.back()->t_imu();
       StatusOr<ImuPreintegration> pre =
-          ImuPreintegration::Create(ImuSlice(t0, state->t_imu()), t0, state->t_imu(), sensors.imu_noise, estimate.bg,
+          ImuPreintegration::Create(imu.Slice(t0, state->t_imu()), t0, state->t_imu(), sensors.imu_noise, estimate.bg,
                                     estimate.ba);
       if (!pre.ok()) {
         frames.clear();
@@ -254,8 +211,7 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
     if (*calibration_prior) priors.push_back(*calibration_prior);
   }
   status = EstimatorStatus::kTracking;
-  TrimImu();
-  PropagateFromNewest();
+  PropagateFromNewest(imu);
   return Status::Ok();
 }
 
@@ -340,7 +296,7 @@ EstimatorFrameOutput SlidingWindowEstimator::Impl::MakeOutput() const {
   return out;
 }
 
-StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const TrackedFrame& frame) {
+StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
   const auto start_time = std::chrono::steady_clock::now();
   if (status != EstimatorStatus::kTracking) {
     return Status::Error("estimator AddFrame(): not tracking (" + ToString(status) +
@@ -365,11 +321,11 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
                          (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later",
                          StatusCode::kUnavailable);
   }
-  if (const double gap = LongestImuGap(last.t_imu(), t_imu); gap > opts().max_imu_gap_s) {
+  if (const double gap = imu.LongestGap(last.t_imu(), t_imu); gap > opts().max_imu_gap_s) {
     return Fail(EstimatorFailure::kImuGap, "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t));
   }
   StatusOr<ImuPreintegration> pre =
-      ImuPreintegration::Create(ImuSlice(last.t_imu(), t_imu), last.t_imu(), t_imu, sensors.imu_noise, last.bg(), last.ba());
+      ImuPreintegration::Create(imu.Slice(last.t_imu(), t_imu), last.t_imu(), t_imu, sensors.imu_noise, last.bg(), last.ba());
   if (!pre.ok()) return Status::Error("estimator AddFrame(): " + pre.status().message());
 
   auto state = std::make_unique<FrameState>();
@@ -379,7 +335,7 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   const NavState predicted = state->preintegration->Predict(last.nav_state(), last.bg(), last.ba(), GravityWorld());
   state->pose = ToPoseBlock(Pose(predicted.q_w_b, predicted.p_w_b));
   state->speed_bias << predicted.v_w_b, last.bg(), last.ba();
-  state->gyro = GyroAt(t_imu);
+  state->gyro = GyroAt(imu, t_imu);
   state->num_features = static_cast<int>(frame.features.size());
   // The previous newest state before this solve, for the jump check.
   FrameState previous_before;
@@ -427,8 +383,7 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
     out.marginalization = keyframe ? MarginalizationKind::kOldest : MarginalizationKind::kSecondNewest;
     out.marginalization_ms = MsSince(marg_start);
   }
-  TrimImu();
-  PropagateFromNewest();
+  PropagateFromNewest(imu);
   out.total_ms = MsSince(start_time);
   return out;
 }
@@ -451,12 +406,11 @@ SlidingWindowEstimator::SlidingWindowEstimator(SlidingWindowEstimator&&) noexcep
 SlidingWindowEstimator& SlidingWindowEstimator::operator=(SlidingWindowEstimator&&) noexcept = default;
 SlidingWindowEstimator::~SlidingWindowEstimator() = default;
 
-Status SlidingWindowEstimator::AddImu(const ImuSample& sample) { return impl_->AddImu(sample); }
-
-Status SlidingWindowEstimator::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) {
-  const Status s = impl_->Start(estimate, frames);
+Status SlidingWindowEstimator::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames,
+                                     const ImuBuffer& imu) {
+  const Status s = impl_->Start(estimate, frames, imu);
   if (!s.ok()) {
-    // Leave nothing half-built behind; the buffered IMU stays for another attempt.
+    // Leave nothing half-built behind.
     impl_->frames.clear();
     impl_->landmarks.clear();
     impl_->priors.clear();
@@ -464,8 +418,12 @@ Status SlidingWindowEstimator::Start(const InitEstimate& estimate, const std::ve
   return s;
 }
 
-StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::AddFrame(const TrackedFrame& frame) {
-  return impl_->AddFrame(frame);
+StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
+  return impl_->AddFrame(frame, imu);
+}
+
+void SlidingWindowEstimator::Propagate(const ImuBuffer& imu) {
+  if (impl_->status == EstimatorStatus::kTracking) impl_->Propagate(imu);
 }
 
 EstimatorStatus SlidingWindowEstimator::status() const { return impl_->status; }

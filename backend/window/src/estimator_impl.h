@@ -48,23 +48,19 @@ struct SlidingWindowEstimator::Impl {
   const EstimatorOptions& opts() const { return options.estimator; }
 
   // --- estimator.cc ---
-  Status AddImu(const ImuSample& sample);
-  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames);
-  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame);
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames, const ImuBuffer& imu);
+  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame, const ImuBuffer& imu);
   void Reset();
   /// Moves to kFailed; the returned Status carries the message.
   Status Fail(EstimatorFailure reason, const std::string& message);
-  /// Samples from the last one at or before t0 to the first one at or after t1.
-  std::vector<ImuSample> ImuSlice(double t0, double t1) const;
-  /// Gyro reading at time t (interpolated; the buffer must bracket t).
-  Eigen::Vector3d GyroAt(double t) const;
-  /// Longest interval between consecutive samples over [t0, t1] (s).
-  double LongestImuGap(double t0, double t1) const;
-  void TrimImu();
+  /// Gyro reading at time t (interpolated; `imu` must cover t).
+  static Eigen::Vector3d GyroAt(const ImuBuffer& imu, double t);
   /// The prior on T_b_c and td from the initializer's covariances (none when they are all zero).
   StatusOr<std::shared_ptr<const LinearPrior>> CalibrationPrior(const InitEstimate& estimate);
-  void PropagateFromNewest();
-  void PropagateTo(const ImuSample& sample);
+  /// propagated() from the newest state through the samples of `imu` after it.
+  void PropagateFromNewest(const ImuBuffer& imu);
+  /// Advances propagated() through the samples of `imu` newer than it.
+  void Propagate(const ImuBuffer& imu);
   /// Checks the solved window against the bounds; `previous` is the previous newest state before the solve.
   Status CheckSolvedState(const FrameState& previous, const FrameState* previous_now);
   EstimatorFrameOutput MakeOutput() const;
@@ -121,7 +117,6 @@ struct SlidingWindowEstimator::Impl {
   EstimatorFailure failure = EstimatorFailure::kNone;
   std::string failure_message;
 
-  std::deque<ImuSample> imu;
   std::deque<std::unique_ptr<FrameState>> frames;
   estimator_internal::LandmarkMap landmarks;
   PoseBlock extrinsic = ToPoseBlock(Pose());

@@ -85,7 +85,6 @@ Status EstimatorOptions::Validate() const {
            Positive("max_rotation_jump_deg", max_rotation_jump_deg),
            Positive("max_velocity_jump_m_s", max_velocity_jump_m_s),
            Positive("max_imu_gap_s", max_imu_gap_s),
-           Positive("max_imu_buffer_s", max_imu_buffer_s),
        }) {
     if (!s.ok()) return s;
   }

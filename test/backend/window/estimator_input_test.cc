@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "sim_run.h"
+#include "vio/core/imu_buffer.h"
 
 namespace vio {
 namespace {
@@ -53,7 +54,7 @@ class EstimatorInputTest : public ::testing::Test {
     o.start_s = start_s;
     const InitEstimate handoff = estimator_bench::TruthHandoff(data().sequence, data().frames, o);
     FeedImuUntil(handoff.keyframes.back().t_cam + handoff.td + 0.01);
-    const Status s = estimator_->Start(handoff, data().frames);
+    const Status s = estimator_->Start(handoff, data().frames, imu_);
     EXPECT_TRUE(s.ok()) << s.message();
     size_t i = 0;
     while (data().frames[i].t <= handoff.keyframes.back().t_cam) ++i;
@@ -71,8 +72,9 @@ class EstimatorInputTest : public ::testing::Test {
 
   void FeedImuUntil(double t) {
     while (next_imu_ < data().imu.size() && data().imu[next_imu_].t <= t) {
-      ASSERT_TRUE(estimator_->AddImu(data().imu[next_imu_++]).ok());
+      ASSERT_TRUE(imu_.Add(data().imu[next_imu_++]).ok());
     }
+    estimator_->Propagate(imu_);
   }
   void SkipImuUntil(double t) {
     while (next_imu_ < data().imu.size() && data().imu[next_imu_].t <= t) ++next_imu_;
@@ -80,7 +82,7 @@ class EstimatorInputTest : public ::testing::Test {
 
   StatusOr<EstimatorFrameOutput> Feed(const TrackedFrame& frame) {
     FeedImuUntil(estimator_->RequiredImuTime(frame.t) + 0.01);
-    return estimator_->AddFrame(frame);
+    return estimator_->AddFrame(frame, imu_);
   }
 
   /// Feeds frames [first, first + count) and expects each to be accepted.
@@ -94,6 +96,8 @@ class EstimatorInputTest : public ::testing::Test {
   BackendOptions options_ = estimator_bench::DeterministicOptions();
   std::optional<SlidingWindowEstimator> estimator_;
   size_t next_imu_ = 0;
+  /// The IMU the test owns and gives the estimator.
+  ImuBuffer imu_;
 };
 
 TEST(EstimatorCreate, RejectsBadOptionsAndSensors) {
@@ -121,12 +125,12 @@ TEST(EstimatorCreate, RejectsBadOptionsAndSensors) {
 
 TEST_F(EstimatorInputTest, FramesBeforeStartAndDoubleStartAreErrors) {
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kNotStarted);
-  EXPECT_FALSE(estimator_->AddFrame(data().frames[10]).ok());
+  EXPECT_FALSE(estimator_->AddFrame(data().frames[10], imu_).ok());
   EXPECT_FALSE(estimator_->propagated().has_value());
   StartAt(1.0);
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
   estimator_bench::SimRunOptions o;
-  const Status again = estimator_->Start(estimator_bench::TruthHandoff(data().sequence, data().frames, o), data().frames);
+  const Status again = estimator_->Start(estimator_bench::TruthHandoff(data().sequence, data().frames, o), data().frames, imu_);
   EXPECT_FALSE(again.ok());
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
 }
@@ -135,7 +139,7 @@ TEST_F(EstimatorInputTest, StartWithoutImuCoverageIsAnError) {
   estimator_bench::SimRunOptions o;
   const InitEstimate handoff = estimator_bench::TruthHandoff(data().sequence, data().frames, o);
   FeedImuUntil(handoff.keyframes.front().t_cam);  // not up to the last keyframe
-  EXPECT_FALSE(estimator_->Start(handoff, data().frames).ok());
+  EXPECT_FALSE(estimator_->Start(handoff, data().frames, imu_).ok());
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kNotStarted);
 }
 
@@ -143,14 +147,16 @@ TEST_F(EstimatorInputTest, NonFiniteAndOutOfOrderImuSamplesAreRejected) {
   size_t i = StartAt(1.0);
   FeedFrames(i, 5);
   i += 5;
+  // The estimator reads the caller's buffer, which refuses them (imu_buffer_test has the details).
   ImuSample nan_sample = data().imu[next_imu_];
   nan_sample.gyro.x() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(estimator_->AddImu(nan_sample).ok());
+  EXPECT_FALSE(imu_.Add(nan_sample).ok());
   ImuSample inf_time = data().imu[next_imu_];
   inf_time.t = std::numeric_limits<double>::infinity();
-  EXPECT_FALSE(estimator_->AddImu(inf_time).ok());
+  EXPECT_FALSE(imu_.Add(inf_time).ok());
   ImuSample old_sample = data().imu[next_imu_ - 3];
-  EXPECT_FALSE(estimator_->AddImu(old_sample).ok());
+  EXPECT_FALSE(imu_.Add(old_sample).ok());
+  estimator_->Propagate(imu_);
   // Nothing changed: the following frames are processed normally.
   FeedFrames(i, 10);
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
@@ -163,19 +169,19 @@ TEST_F(EstimatorInputTest, BadFramesAreRejectedAndChangeNothing) {
   FeedFrames(i, 5);
   i += 5;
   // Out of order: the previous frame again.
-  EXPECT_FALSE(estimator_->AddFrame(data().frames[i - 1]).ok());
+  EXPECT_FALSE(estimator_->AddFrame(data().frames[i - 1], imu_).ok());
   // IMU not there yet: rejected, and accepted once it arrives.
-  const StatusOr<EstimatorFrameOutput> early = estimator_->AddFrame(data().frames[i]);
+  const StatusOr<EstimatorFrameOutput> early = estimator_->AddFrame(data().frames[i], imu_);
   EXPECT_FALSE(early.ok());
   EXPECT_NE(early.status().message().find("IMU"), std::string::npos) << early.status().message();
   // Non-finite feature, and ids out of order.
   TrackedFrame nan_frame = data().frames[i];
   nan_frame.features[3].normalized.y() = std::numeric_limits<double>::quiet_NaN();
   FeedImuUntil(estimator_->RequiredImuTime(nan_frame.t) + 0.01);
-  EXPECT_FALSE(estimator_->AddFrame(nan_frame).ok());
+  EXPECT_FALSE(estimator_->AddFrame(nan_frame, imu_).ok());
   TrackedFrame unordered = data().frames[i];
   std::swap(unordered.features[0], unordered.features[1]);
-  EXPECT_FALSE(estimator_->AddFrame(unordered).ok());
+  EXPECT_FALSE(estimator_->AddFrame(unordered, imu_).ok());
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
   FeedFrames(i, 10);
 }
@@ -193,11 +199,12 @@ EstimatorFrameOutput RunWithDisruptions(const BackendOptions& options, size_t em
   o.start_s = 1.0;
   const InitEstimate handoff = estimator_bench::TruthHandoff(d.sequence, d.frames, o);
   size_t next_imu = 0;
+  ImuBuffer imu;
   auto feed_imu = [&](double t) {
-    while (next_imu < d.imu.size() && d.imu[next_imu].t <= t) CHECK(estimator.AddImu(d.imu[next_imu++]).ok());
+    while (next_imu < d.imu.size() && d.imu[next_imu].t <= t) CHECK(imu.Add(d.imu[next_imu++]).ok());
   };
   feed_imu(handoff.keyframes.back().t_cam + handoff.td + 0.01);
-  CHECK(estimator.Start(handoff, d.frames).ok());
+  CHECK(estimator.Start(handoff, d.frames, imu).ok());
   EstimatorFrameOutput out;
   for (size_t i = 0; i <= last; ++i) {
     if (d.frames[i].t <= handoff.keyframes.back().t_cam) continue;
@@ -205,7 +212,7 @@ EstimatorFrameOutput RunWithDisruptions(const BackendOptions& options, size_t em
     TrackedFrame frame = d.frames[i];
     if (i == empty) frame.features.clear();
     feed_imu(estimator.RequiredImuTime(frame.t) + 0.01);
-    const StatusOr<EstimatorFrameOutput> result = estimator.AddFrame(frame);
+    const StatusOr<EstimatorFrameOutput> result = estimator.AddFrame(frame, imu);
     EXPECT_TRUE(result.ok()) << "frame " << i << ": " << result.status().message();
     if (!result.ok()) break;
     out = *result;
@@ -242,7 +249,7 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
 TEST_F(EstimatorInputTest, FrameAheadOfTheImuIsUnavailableAndChangesNothing) {
   const size_t i = StartAt(1.0);
   // The IMU reaches only just past the hand-off: a frame 1 s later has to wait for its IMU.
-  const StatusOr<EstimatorFrameOutput> early = estimator_->AddFrame(data().frames[i + 20]);
+  const StatusOr<EstimatorFrameOutput> early = estimator_->AddFrame(data().frames[i + 20], imu_);
   ASSERT_FALSE(early.ok());
   EXPECT_EQ(early.status().code(), StatusCode::kUnavailable) << early.status().message();
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
@@ -269,7 +276,8 @@ TEST_F(EstimatorInputTest, ImuGapFailsAndResetThenStartRecovers) {
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kNotStarted);
   EXPECT_EQ(estimator_->failure(), EstimatorFailure::kNone);
   EXPECT_TRUE(estimator_->failure_message().empty());
-  next_imu_ = 0;  // the caller re-feeds the IMU for the new hand-off (the buffer was cleared)
+  imu_.Clear();  // the caller starts its IMU over for the new hand-off, past the gap
+  next_imu_ = 0;
   SkipImuUntil(2.9);
   const size_t j = StartAt(3.0);
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);

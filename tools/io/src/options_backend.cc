@@ -42,7 +42,6 @@ void VisitFields(EstimatorOptions* o, Visitor&& visit) {
   visit("max_rotation_jump_deg", &o->max_rotation_jump_deg);
   visit("max_velocity_jump_m_s", &o->max_velocity_jump_m_s);
   visit("max_imu_gap_s", &o->max_imu_gap_s);
-  visit("max_imu_buffer_s", &o->max_imu_buffer_s);
 }
 
 // Enum fields are written as strings.

@@ -22,6 +22,7 @@
 #include <Eigen/Geometry>
 
 #include "vio/core/imu.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/tracked_frame.h"
 #include "vio/initializer/options.h"
@@ -31,9 +32,9 @@
 namespace vio {
 
 /// Preintegrates the IMU between consecutive keyframes over [t_k + td, t_{k+1} + td] at biases
-/// (bg, ba). `imu` must be strictly increasing and cover the first and last shifted stamps.
+/// (bg, ba). `imu` must cover the first and last shifted stamps.
 StatusOr<std::vector<ImuPreintegration>> PreintegrateKeyframes(const std::vector<CameraKeyframe>& keyframes,
-                                                               const std::vector<ImuSample>& imu, double td,
+                                                               const ImuBuffer& imu, double td,
                                                                const ImuNoise& noise, const Eigen::Vector3d& bg,
                                                                const Eigen::Vector3d& ba);
 
@@ -87,7 +88,7 @@ struct GyroAlignmentResult {
 };
 
 /// Runs stage 1 over `keyframes` (camera poses up to scale, consecutive pairs).
-GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes, const std::vector<ImuSample>& imu,
+GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes, const ImuBuffer& imu,
                                    const ImuNoise& noise, const GyroAlignmentOptions& options,
                                    const GyroAlignmentGuess& guess);
 
@@ -112,7 +113,7 @@ struct VisualGyroRefinement {
 /// translation; fixing that ambiguity sharpens both the rotations and the positions stage 2 needs.
 /// `frames`: the keyframes the SfM ran on; `stage1`: AlignGyroscope's result on `sfm.keyframes`.
 VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& frames, const SfmResult& sfm,
-                                               const GyroAlignmentResult& stage1, const std::vector<ImuSample>& imu,
+                                               const GyroAlignmentResult& stage1, const ImuBuffer& imu,
                                                const ImuNoise& noise, double focal_length_px,
                                                const GyroAlignmentOptions& options, const GyroAlignmentGuess& guess);
 

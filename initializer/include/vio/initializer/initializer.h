@@ -1,9 +1,12 @@
 #pragma once
 // Staged bootstrap of a monocular VIO with online spatial-temporal calibration.
 //
-// Feed IMU samples (IMU clock) and tracked frames (camera clock, undistorted normalized feature
-// coordinates, e.g. FeatureTracker output or simulated observations) in any interleaving; each
-// call updates result(). The initializer is synchronous and single-threaded; it never blocks.
+// Feed tracked frames (camera clock, undistorted normalized feature coordinates, e.g.
+// FeatureTracker output or simulated observations), each with the IMU (IMU clock) received so far;
+// each call updates result(). The initializer holds no IMU: the caller owns one ImuBuffer
+// (vio/core/imu_buffer.h; in the pipeline, VioPipeline's) and keeps in it the samples from
+// ImuNeededFrom(oldest frame of the window, td guess, GyroAlignmentOptions::max_abs_td_s) on. The
+// initializer is synchronous and single-threaded; it never blocks.
 //
 //   static start  -> while IMU variance and image motion (MeasureImageMotion: the fitted motion
 //                    field, feature noise removed) are both low over a window: status
@@ -31,6 +34,7 @@
 
 #include "vio/core/calibration.h"
 #include "vio/core/imu.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/core/init_estimate.h"
 #include "vio/core/se3.h"
 #include "vio/core/status.h"
@@ -89,10 +93,9 @@ class Initializer {
  public:
   static StatusOr<Initializer> Create(const InitializerOptions& options, const InitializerSensors& sensors);
 
-  /// IMU samples in strictly increasing time; a bad sample is rejected with a Status and ignored.
-  Status AddImu(const ImuSample& sample);
-  /// Frames in strictly increasing camera time; a bad frame is rejected with a Status and ignored.
-  Status AddFrame(const TrackedFrame& frame);
+  /// Frames in strictly increasing camera time, with the IMU received so far (read, not kept); a
+  /// bad frame is rejected with a Status and ignored.
+  Status AddFrame(const TrackedFrame& frame, const ImuBuffer& imu);
 
   const InitResult& result() const { return result_; }
   bool done() const { return result_.status == InitStatus::kSucceeded || result_.status == InitStatus::kFailed; }
@@ -117,16 +120,14 @@ class Initializer {
     bool valid = false;
   };
 
-  bool UpdateStatic(const TrackedFrame& frame);
+  bool UpdateStatic(const TrackedFrame& frame, const ImuBuffer& imu);
   bool IsKeyframe(const TrackedFrame& frame) const;
-  void Attempt();
+  void Attempt(const ImuBuffer& imu);
   bool AgreesWith(const InitEstimate& a, const InitEstimate& b) const;
-  void TrimImu();
 
   InitializerOptions options_;
   SensorModel sensors_;
   InitResult result_;
-  std::vector<ImuSample> imu_;
   std::vector<TrackedFrame> window_;
   std::deque<TrackedFrame> recent_frames_;  ///< Frames within the static window.
   std::optional<double> first_frame_t_;

@@ -4,11 +4,14 @@
 // It lives in vio_core, beside the measurement (TrackedFrame) and the initializer's hand-off
 // (InitEstimate) it takes, so that an estimator target needs vio_core and its solver only.
 //
-// Contract. AddImu() in strictly increasing IMU time; Start() hands over the initializer's window
-// once the IMU covers it; then AddFrame() in strictly increasing camera time, once the IMU reaches
-// RequiredImuTime(t_cam). A failure (status() kFailed, failure() names why) holds until Reset(),
-// after which the caller re-initializes. Bad input is rejected with a Status and changes nothing.
-// No threads, no I/O, no globals; one estimator is not thread-safe.
+// Contract. The estimator holds no IMU: the caller owns one ImuBuffer (vio/core/imu_buffer.h; in
+// the pipeline, VioPipeline's) and gives it to every call that reads IMU, keeping in it the samples
+// from the newest state's IMU time on. Start() hands over the initializer's window once the IMU
+// covers it; then AddFrame() in strictly increasing camera time, once the IMU reaches
+// RequiredImuTime(t_cam); Propagate() after new samples. A failure (status() kFailed, failure()
+// names why) holds until Reset(), after which the caller re-initializes. Bad input is rejected
+// with a Status and changes nothing. No threads, no I/O, no globals; one estimator is not
+// thread-safe.
 
 #include <optional>
 #include <string>
@@ -17,6 +20,7 @@
 #include <Eigen/Core>
 
 #include "vio/core/imu.h"
+#include "vio/core/imu_buffer.h"
 #include "vio/core/init_estimate.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/se3.h"
@@ -76,12 +80,15 @@ class Estimator {
  public:
   virtual ~Estimator() = default;
 
-  /// An IMU sample in strictly increasing time; a bad one is rejected and ignored.
-  virtual Status AddImu(const ImuSample& sample) = 0;
-  /// Starts from the initializer's estimate; `frames` hold (at least) its keyframes' tracked frames.
-  virtual Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) = 0;
-  /// The next frame; an error Status when not tracking, on bad input, or when the frame fails it.
-  virtual StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame) = 0;
+  /// Starts from the initializer's estimate; `frames` hold (at least) its keyframes' tracked frames,
+  /// `imu` covers their IMU times.
+  virtual Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames,
+                       const ImuBuffer& imu) = 0;
+  /// The next frame, with `imu` from the newest state on; an error Status when not tracking, on
+  /// bad input, when the IMU has not reached the frame (kUnavailable), or when the frame fails it.
+  virtual StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) = 0;
+  /// Advances propagated() through the samples of `imu` newer than it (nothing unless tracking).
+  virtual void Propagate(const ImuBuffer& imu) = 0;
 
   virtual EstimatorStatus status() const = 0;
   virtual EstimatorFailure failure() const = 0;
@@ -91,7 +98,7 @@ class Estimator {
   virtual const std::optional<PropagatedState>& propagated() const = 0;
   /// IMU time that the latest IMU sample must reach before AddFrame(t_cam).
   virtual double RequiredImuTime(double t_cam) const = 0;
-  /// Forgets the state and the buffered IMU (options and sensors kept).
+  /// Forgets the state (options and sensors kept).
   virtual void Reset() = 0;
 };
 

@@ -29,16 +29,17 @@
 // Start() seeds the prior with the initializer's covariances of T_b_c and td (see
 // EstimatorOptions::calibration_prior_from_initializer).
 //
-// Data flow: AddImu() in strictly increasing IMU time; AddFrame() in strictly increasing camera
-// time, once the IMU reaches RequiredImuTime(t_cam); a frame whose IMU has not arrived yet is
-// rejected with a Status and nothing changes (the caller may retry later). Start() hands over the
-// initializer's window. The estimator has no threads, no I/O, no globals.
+// Data flow: the estimator holds no IMU; the caller owns an ImuBuffer (in the pipeline,
+// VioPipeline's) and passes it to Start(), AddFrame() and Propagate(). AddFrame() in strictly
+// increasing camera time, once the IMU reaches RequiredImuTime(t_cam); a frame whose IMU has not
+// arrived yet is rejected with a Status and nothing changes (the caller may retry later). Start()
+// hands over the initializer's window. The estimator has no threads, no I/O, no globals.
 //
 // Failure policy: implausible bias, pose or velocity jumps, too few tracked landmarks, a solver
 // failure, or an IMU gap longer than EstimatorOptions::max_imu_gap_s move the estimator to
 // EstimatorStatus::kFailed with a named reason; it then ignores frames until Reset() (the caller
-// re-initializes). Bad input (non-finite or out-of-order samples and frames) is rejected with a
-// Status and changes nothing.
+// re-initializes). Bad input (non-finite or out-of-order frames; samples are checked by
+// ImuBuffer::Add) is rejected with a Status and changes nothing.
 
 #include <memory>
 #include <optional>
@@ -76,23 +77,21 @@ class SlidingWindowEstimator final : public Estimator {
   SlidingWindowEstimator& operator=(SlidingWindowEstimator&&) noexcept;
   ~SlidingWindowEstimator() override;
 
-  /// Buffers an IMU sample: while tracking from the newest state on (preintegrations keep their own
-  /// samples), before Start() the last EstimatorOptions::max_imu_buffer_s. Updates propagated()
-  /// while tracking. Non-finite or not strictly increasing samples are rejected and ignored.
-  Status AddImu(const ImuSample& sample) override;
-
   /// Starts from the initializer's estimate. `frames` are the tracked frames of (at least) the
   /// estimate's keyframes, matched by time (TrackedFrame::t == KeyframeState::t_cam); the newest
   /// EstimatorOptions::window_size keyframes form the window, their landmarks come from
-  /// InitEstimate::points_w. The IMU must already cover the keyframes.
-  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames) override;
+  /// InitEstimate::points_w. `imu` must already cover the keyframes.
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames, const ImuBuffer& imu) override;
 
   /// Adds the next frame (after the newest state), optimizes and marginalizes. While not tracking
   /// this returns an error Status. A frame with no features is accepted (IMU only, merged into the
   /// next frame) and counts as a weak frame (EstimatorOptions::max_weak_frames). When the frame
   /// makes the estimator fail, the error Status carries failure_message() and status() is kFailed.
   /// Features must be ordered by strictly increasing id with finite coordinates and velocities.
-  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame) override;
+  /// `imu` must hold the samples from the newest state's IMU time (preintegrations keep their own).
+  StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) override;
+  /// Advances propagated() through the samples of `imu` newer than it.
+  void Propagate(const ImuBuffer& imu) override;
 
   EstimatorStatus status() const override;
   EstimatorFailure failure() const override;
@@ -103,7 +102,7 @@ class SlidingWindowEstimator final : public Estimator {
   /// IMU time (t_cam + td) that the latest IMU sample must reach before AddFrame(t_cam).
   double RequiredImuTime(double t_cam) const override;
 
-  /// Forgets the window, the prior and the buffered IMU (options and sensors kept).
+  /// Forgets the window and the prior (options and sensors kept).
   void Reset() override;
 
  private:

@@ -101,8 +101,6 @@ struct EstimatorOptions {
   double max_velocity_jump_m_s = 2.0;
   /// A gap between IMU samples longer than this (s) between two states fails the estimator.
   double max_imu_gap_s = 0.05;
-  /// IMU kept before Start() (s of data), so the initializer's window is covered.
-  double max_imu_buffer_s = 30.0;
 
   /// Ranges of every field; the message names the failing one.
   Status Validate() const;
