@@ -154,7 +154,6 @@ backend:
     max_rotation_jump_deg: 30.0
     max_velocity_jump_m_s: 2.0
     max_imu_gap_s: 0.05              # longer gaps between IMU samples fail
-    max_imu_buffer_s: 30.0           # IMU kept before Start()
 
 # Noise the initializer and the estimator assume (vio::ImuNoiseScale): the IMU's sensor.yaml densities
 # times these factors. A datasheet describes the sensor at rest; on a multirotor, rotor vibration and
