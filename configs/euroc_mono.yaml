@@ -139,10 +139,12 @@ backend:
     outlier_threshold_px: 3.0        # observations above this after a solve are removed
     # --- Solver (bounded: per frame) ---
     max_num_iterations: 8
-    max_solver_time_s: 0.1           # wall-clock safety cap per solve (s); iterations bound a normal solve,
-                                     # and a cap that binds makes results depend on machine load
+    max_solver_time_s: 0.1           # wall-clock safety cap per solve (s; 0: none) for real-time use; iterations
+                                     # bound a normal solve. A cap that binds (a loaded machine) makes results
+                                     # depend on the load: 0 (configs/batch/uncapped_solver.yaml) gives
+                                     # bit-identical runs whatever the load, with unbounded solve times
     function_tolerance: 0.001        # stop when an iteration lowers the cost by less than this fraction
-    num_threads: 1
+    num_threads: 1                   # Ceres threads per solve; above 1 runs are not guaranteed bit-identical
     reintegrate_gyro_bias_change: 0.01   # rad/s: re-integrate preintegrations beyond this bias change
     reintegrate_accel_bias_change: 0.1   # m/s^2
     # --- Failure detection (then status failed; Reset() and re-initialize) ---

@@ -43,7 +43,7 @@ struct SimRunOptions {
 /// however loaded the machine is (used by the tests).
 inline BackendOptions DeterministicOptions() {
   BackendOptions options;
-  options.estimator.max_solver_time_s = 1e3;
+  options.estimator.max_solver_time_s = 0.0;
   return options;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <ceres/loss_function.h>
+#include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
 
 #include "estimator_types.h"
@@ -72,9 +73,10 @@ struct SlidingWindowEstimator::Impl {
   void AddPriors(ceres::Problem* problem) const;
   /// IMU factor into state k (k >= 1).
   void AddImuFactor(ceres::Problem* problem, size_t k) const;
-  /// One reprojection factor per non-host observation; with `captures` (one per state, must
-  /// outlive the problem) the factors share the states' capture poses.
-  void AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark,
+  /// One reprojection factor per non-host observation on the inverse-depth block `inverse_depth`
+  /// (the landmark's own, or its copy in a solve); with `captures` (one per state, must outlive the
+  /// problem) the factors share the states' capture poses.
+  void AddLandmarkFactors(ceres::Problem* problem, const Landmark& landmark, double* inverse_depth,
                           const std::vector<StateCapture>* captures = nullptr);
   ceres::CostFunction* MakeReprojectionFactor(const estimator_internal::Observation& host,
                                               const estimator_internal::Observation& target, double sqrt_information,
@@ -86,6 +88,8 @@ struct SlidingWindowEstimator::Impl {
     double solve_ms = 0.0;
     double solve_cpu_ms = 0.0;
   };
+  /// The linear solver's ordering: the landmarks' blocks `inverse_depths` first, then the states.
+  std::shared_ptr<ceres::ParameterBlockOrdering> EliminationOrdering(std::vector<double>* inverse_depths);
   SolveReport Solve(const std::vector<Landmark*>& selected);
   void ReintegrateIfNeeded();
   /// Removes observations above outlier_threshold_px and landmarks with implausible depth;

@@ -143,16 +143,38 @@ ceres::CostFunction* SlidingWindowEstimator::Impl::MakeReprojectionFactor(
                                          target_capture ? &target_capture->cache : nullptr);
 }
 
-void SlidingWindowEstimator::Impl::AddLandmarkFactors(ceres::Problem* problem, Landmark* landmark,
+void SlidingWindowEstimator::Impl::AddLandmarkFactors(ceres::Problem* problem, const Landmark& landmark,
+                                                      double* inverse_depth,
                                                       const std::vector<StateCapture>* captures) {
   const double sqrt_information = sensors.focal_length_px / opts().pixel_sigma;
-  const Observation& host = landmark->observations.front();
-  for (size_t i = 1; i < landmark->observations.size(); ++i) {
-    const Observation& target = landmark->observations[i];
+  const Observation& host = landmark.observations.front();
+  for (size_t i = 1; i < landmark.observations.size(); ++i) {
+    const Observation& target = landmark.observations[i];
     problem->AddResidualBlock(MakeReprojectionFactor(host, target, sqrt_information, captures), loss.get(),
-                              host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(),
-                              &landmark->inverse_depth, &td);
+                              host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(), inverse_depth,
+                              &td);
   }
+}
+
+// The elimination order of a solve, independent of where the blocks live. Ceres keeps the blocks
+// of one group in a std::set<double*>, i.e. by address, and takes that order for the elimination
+// and for the columns of the reduced system, so the rounding (and after many frames the
+// trajectory, through the discrete decisions) would follow the heap layout. The landmarks must
+// share group 0 to be eliminated: their blocks are `inverse_depths`, one array in selection order,
+// whose addresses increase with the index. Every other block has a group of its own, in window
+// order.
+std::shared_ptr<ceres::ParameterBlockOrdering> SlidingWindowEstimator::Impl::EliminationOrdering(
+    std::vector<double>* inverse_depths) {
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (double& inverse_depth : *inverse_depths) ordering->AddElementToGroup(&inverse_depth, 0);
+  int group = 1;
+  for (const auto& f : frames) {
+    ordering->AddElementToGroup(f->pose.data(), group++);
+    ordering->AddElementToGroup(f->speed_bias.data(), group++);
+  }
+  ordering->AddElementToGroup(extrinsic.data(), group++);
+  ordering->AddElementToGroup(&td, group++);
+  return ordering;
 }
 
 void SlidingWindowEstimator::Impl::ReintegrateIfNeeded() {
@@ -175,23 +197,19 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   problem.SetManifold(frames.front()->pose.data(), &gauge_manifold);
   AddPriors(&problem);
   for (size_t k = 1; k < frames.size(); ++k) AddImuFactor(&problem, k);
-  for (Landmark* l : selected) AddLandmarkFactors(&problem, l, &captures);
-
-  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (Landmark* l : selected) ordering->AddElementToGroup(&l->inverse_depth, 0);
-  for (const auto& f : frames) {
-    ordering->AddElementToGroup(f->pose.data(), 1);
-    ordering->AddElementToGroup(f->speed_bias.data(), 1);
+  std::vector<double> inverse_depths(selected.size());
+  for (size_t i = 0; i < selected.size(); ++i) {
+    inverse_depths[i] = selected[i]->inverse_depth;
+    AddLandmarkFactors(&problem, *selected[i], &inverse_depths[i], &captures);
   }
-  ordering->AddElementToGroup(extrinsic.data(), 1);
-  ordering->AddElementToGroup(&td, 1);
 
   ceres::Solver::Options o;
   o.linear_solver_type = selected.empty() ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
-  if (!selected.empty()) o.linear_solver_ordering = ordering;
+  if (!selected.empty()) o.linear_solver_ordering = EliminationOrdering(&inverse_depths);
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.max_num_iterations = opts().max_num_iterations;
-  o.max_solver_time_in_seconds = opts().max_solver_time_s;
+  // 0: no cap, Ceres' default (1e9 s) stays.
+  if (opts().max_solver_time_s > 0.0) o.max_solver_time_in_seconds = opts().max_solver_time_s;
   o.function_tolerance = opts().function_tolerance;
   o.num_threads = opts().num_threads;
   o.logging_type = ceres::SILENT;
@@ -201,6 +219,7 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
   ceres::Solve(o, &problem, &summary);
+  for (size_t i = 0; i < selected.size(); ++i) selected[i]->inverse_depth = inverse_depths[i];
   SolveReport report;
   report.solve_cpu_ms = 1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -110,7 +110,7 @@ Status SlidingWindowEstimator::Impl::MarginalizeOldest() {
   AddImuFactor(&problem, 1);
   std::vector<double*> dropped = {oldest->pose.data(), oldest->speed_bias.data()};
   for (Landmark* l : marginalized) {
-    AddLandmarkFactors(&problem, l);
+    AddLandmarkFactors(&problem, *l, &l->inverse_depth);
     dropped.push_back(&l->inverse_depth);
   }
   if (Status s = ReplacePriors(problem, dropped); !s.ok()) return s;

@@ -10,6 +10,11 @@ Status Positive(const char* name, double value) {
   return Status::Error(std::string("estimator.") + name + " must be finite and > 0, got " + std::to_string(value));
 }
 
+Status NonNegative(const char* name, double value) {
+  if (std::isfinite(value) && value >= 0.0) return Status::Ok();
+  return Status::Error(std::string("estimator.") + name + " must be finite and >= 0, got " + std::to_string(value));
+}
+
 Status AtLeast(const char* name, int value, int minimum) {
   if (value >= minimum) return Status::Ok();
   return Status::Error(std::string("estimator.") + name + " must be >= " + std::to_string(minimum) + ", got " +
@@ -72,7 +77,7 @@ Status EstimatorOptions::Validate() const {
            Positive("loss_scale_px", loss_scale_px),
            Positive("outlier_threshold_px", outlier_threshold_px),
            AtLeast("max_num_iterations", max_num_iterations, 1),
-           Positive("max_solver_time_s", max_solver_time_s),
+           NonNegative("max_solver_time_s", max_solver_time_s),
            Positive("function_tolerance", function_tolerance),
            AtLeast("num_threads", num_threads, 1),
            Positive("reintegrate_gyro_bias_change", reintegrate_gyro_bias_change),

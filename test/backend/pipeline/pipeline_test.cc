@@ -1,14 +1,23 @@
 // VioPipeline on feature-level simulated data (Huang et al.'s circle): frame release against the
-// IMU, hand-over from the initializer to the estimator, accuracy while tracking, and bad input.
+// IMU, hand-over from the initializer to the estimator, accuracy while tracking, bad input, and
+// bit-identical runs whatever the heap layout.
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <memory>
+#include <random>
+#include <sstream>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -48,7 +57,7 @@ PipelineOptions TestOptions() {
   PipelineOptions options;
   options.initializer.convergence.max_data_time_s = 12.0;
   // Bounded by iterations only, so that a loaded machine gives the same result.
-  options.backend.estimator.max_solver_time_s = 1e3;
+  options.backend.estimator.max_solver_time_s = 0.0;
   return options;
 }
 
@@ -346,6 +355,98 @@ TEST_F(PipelineTest, BadInputWhileTrackingIsReportedAndRecoveredFrom) {
   for (auto it = std::next(reset); it != run.outputs.end(); ++it) {
     EXPECT_EQ(it->stage, PipelineStage::kInitializing) << it->t_cam << " s: " << it->message;
   }
+}
+
+// Every estimate of a run, one line per frame, doubles in hex (exact): equal text is equal bits.
+std::string TrajectoryText(const RunResult& run) {
+  std::string text;
+  char line[1024];
+  for (const PipelineFrameOutput& o : run.outputs) {
+    if (!o.estimate) continue;
+    const EstimatorFrameOutput& e = *o.estimate;
+    const Eigen::Quaterniond& q = e.T_w_b.q();
+    const Eigen::Vector3d& p = e.T_w_b.p();
+    const Eigen::Quaterniond& q_bc = e.T_b_c.q();
+    const Eigen::Vector3d& p_bc = e.T_b_c.p();
+    std::snprintf(line, sizeof(line),
+                  "%a %a | %a %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a %a | %a %a %a | %a | %d\n",
+                  e.t_cam, e.t_imu, q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z(), e.v_w_b.x(), e.v_w_b.y(),
+                  e.v_w_b.z(), e.bg.x(), e.bg.y(), e.bg.z(), e.ba.x(), e.ba.y(), e.ba.z(), q_bc.w(), q_bc.x(),
+                  q_bc.y(), q_bc.z(), p_bc.x(), p_bc.y(), p_bc.z(), e.td, static_cast<int>(o.stage));
+    text += line;
+  }
+  return text;
+}
+
+/// Where the two texts first differ, for the failure message.
+std::string FirstDifference(const std::string& a, const std::string& b) {
+  std::istringstream sa(a), sb(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool more_a = static_cast<bool>(std::getline(sa, la));
+    const bool more_b = static_cast<bool>(std::getline(sb, lb));
+    if (!more_a && !more_b) return "equal";
+    if (la != lb || more_a != more_b) {
+      return "line " + std::to_string(line) + ":\n  " + (more_a ? la : "<end>") + "\n  " + (more_b ? lb : "<end>");
+    }
+  }
+}
+
+/// Blocks of the sizes the estimator allocates (landmark map nodes, states, observation vectors),
+/// half of them freed in a shuffled order: the allocator then hands out addresses in an order
+/// unrelated to a fresh heap's, so anything that orders by address sees another order.
+class ScrambledHeap {
+ public:
+  explicit ScrambledHeap(unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<std::unique_ptr<char[]>> blocks;
+    for (int i = 0; i < 20000; ++i) {
+      blocks.emplace_back(new char[16 * (1 + rng() % 32)]);
+      blocks.back()[0] = static_cast<char>(i);
+    }
+    std::shuffle(blocks.begin(), blocks.end(), rng);
+    for (size_t i = 0; i < blocks.size(); ++i) {
+      if (i % 2 == 0) kept_.push_back(std::move(blocks[i]));
+    }
+  }
+
+ private:
+  std::vector<std::unique_ptr<char[]>> kept_;
+};
+
+// Set in the child process of the test below: where the child writes its trajectory.
+constexpr char kChildOutputVariable[] = "VIO_DETERMINISM_CHILD_OUT";
+
+// The same input gives the same bits: twice in this process (the second run on a scrambled heap)
+// and once in a child process (this test alone) with another malloc configuration.
+TEST_F(PipelineTest, RunsAreBitIdenticalWhateverTheHeapLayout) {
+  const std::string first = TrajectoryText(CleanRun());
+  if (const char* child_output = std::getenv(kChildOutputVariable)) {
+    std::ofstream(child_output) << first;
+    return;
+  }
+  ASSERT_GT(std::count(first.begin(), first.end(), '\n'), 50) << "too few estimates to compare";
+
+  std::string second;
+  {
+    const ScrambledHeap scrambled(/*seed=*/1);
+    second = TrajectoryText(RunPipeline(*sequence_, *frames_, kEndS));
+  }
+  EXPECT_TRUE(first == second) << "second run in this process differs at " << FirstDifference(first, second);
+
+  const std::string child_output = ::testing::TempDir() + "determinism_child_" + std::to_string(getpid()) + ".txt";
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  char self[4096] = {};
+  ASSERT_GT(readlink("/proc/self/exe", self, sizeof(self) - 1), 0);
+  const std::string command = std::string("env ") + kChildOutputVariable + "='" + child_output +
+                              "' GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 '" + self + "' --gtest_filter=" +
+                              test->test_suite_name() + "." + test->name() + " > '" + child_output + ".log' 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command << " failed; its output is in " << child_output << ".log";
+  std::ifstream in(child_output);
+  const std::string third((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(first == third) << "the child process differs at " << FirstDifference(first, third);
+  std::remove(child_output.c_str());
+  std::remove((child_output + ".log").c_str());
 }
 
 }  // namespace

@@ -66,6 +66,11 @@ TEST(EstimatorOptions, ValidateNamesTheField) {
   o = EstimatorOptions();
   o.max_depth_m = o.min_depth_m;
   EXPECT_NE(o.Validate().message().find("max_depth_m"), std::string::npos);
+  o = EstimatorOptions();
+  o.max_solver_time_s = 0.0;  // no wall-clock cap
+  EXPECT_TRUE(o.Validate().ok()) << o.Validate().message();
+  o.max_solver_time_s = -0.1;
+  EXPECT_NE(o.Validate().message().find("max_solver_time_s"), std::string::npos);
   BackendOptions b;
   b.estimator.num_threads = 0;
   EXPECT_NE(b.Validate().message().find("num_threads"), std::string::npos);

@@ -75,14 +75,18 @@ struct EstimatorOptions {
 
   // --- Solver ---
   int max_num_iterations = 8;
-  /// Wall-clock cap of one solve (s): a safety bound for real-time use. The iteration limit
-  /// bounds a normal solve (p99 28 ms on one idle core); a cap that binds makes the estimate
-  /// depend on machine load, so it is set above that.
+  /// Wall-clock cap of one solve (s); 0: none. A safety bound for real-time use: the iteration
+  /// limit bounds a normal solve (p99 28 ms on one idle core), so the cap binds only when the
+  /// machine is loaded, and then the estimate depends on the load. Runs are bit-reproducible
+  /// only while it does not bind; 0 makes them so whatever the load, at the price of solves of
+  /// unbounded duration under load.
   double max_solver_time_s = 0.1;
   /// A solve stops when an iteration lowers the cost by less than this fraction. The window is
   /// warm-started, so one or two iterations reach the noise level; later ones mostly wander along
   /// the unobservable yaw / position directions.
   double function_tolerance = 1e-3;
+  /// Ceres threads per solve. Above 1, Ceres sums the residual blocks' contributions in the order
+  /// its threads happen to finish, so runs are no longer guaranteed bit-identical.
   int num_threads = 1;
   /// Preintegrations are re-integrated when a bias moves this far from their linearization point.
   double reintegrate_gyro_bias_change = 1e-2;   ///< rad/s
