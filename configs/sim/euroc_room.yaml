@@ -49,6 +49,15 @@ imu:
   add_bias_random_walk: true             # default true; biases drift from the initial values
   initial_gyro_bias: [-0.0023, 0.0249, 0.0817]   # default [0, 0, 0] rad/s (close to V1_01's)
   initial_accel_bias: [-0.0236, 0.1210, 0.0748]  # default [0, 0, 0] m/s^2
+  # Errors beyond the datasheet model (configs/sim/euroc_room_real_imu_model.yaml fits them to the
+  # real V1_01 IMU). Drawn from their own random stream; not part of the truth's biases or noise.
+  vibration: []              # default [] (none); list of narrow-band modes, each
+                             #   {frequency_hz: (0, rate_hz/2), bandwidth_hz: > 0,
+                             #    gyro_std: [0, 0, 0] rad/s, accel_std: [0, 0, 0] m/s^2} per axis
+  bias_instability:          # first-order Gauss-Markov error per axis
+    correlation_time_s: 1.0  # default 1.0 s
+    gyro_std: [0, 0, 0]      # default [0, 0, 0] rad/s (off)
+    accel_std: [0, 0, 0]     # default [0, 0, 0] m/s^2 (off)
 
 cameras:                     # required: a list, one entry per camera
   - name: cam0               # default cam<i>

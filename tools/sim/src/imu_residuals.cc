@@ -43,7 +43,7 @@ SensorResidualStats Analyze(const Series& r, double rate_hz, const ImuResidualOp
     hann[k] = 0.5 - 0.5 * std::cos(2.0 * M_PI * k / L);
     hann_power += hann[k] * hann[k];
   }
-  std::vector<double> power(L / 2 + 1, 0.0);
+  std::vector<Eigen::Vector3d> power(L / 2 + 1, Eigen::Vector3d::Zero());
   int segments = 0;
   for (size_t start = 0; start + L <= r.size(); start += L / 2, ++segments) {
     for (int axis = 0; axis < 3; ++axis) {
@@ -53,12 +53,12 @@ SensorResidualStats Analyze(const Series& r, double rate_hz, const ImuResidualOp
           acc += hann[k] * (r[start + k][axis] - s.mean[axis]) * std::polar(1.0, -2.0 * M_PI * f * k / L);
         }
         const double one_sided = (f == 0 || f == L / 2) ? 1.0 : 2.0;
-        power[f] += one_sided * std::norm(acc) / (L * hann_power);
+        power[f][axis] += one_sided * std::norm(acc) / (L * hann_power);
       }
     }
   }
   const std::vector<double>& edges = options.band_edges_hz;
-  s.band_variance.assign(edges.size() > 1 ? edges.size() - 1 : 0, 0.0);
+  s.band_variance.assign(edges.size() > 1 ? edges.size() - 1 : 0, Eigen::Vector3d::Zero());
   for (int f = 0; f <= L / 2; ++f) {
     const double hz = f * rate_hz / L;
     for (size_t b = 0; b + 1 < edges.size(); ++b) {
@@ -72,6 +72,14 @@ SensorResidualStats Analyze(const Series& r, double rate_hz, const ImuResidualOp
 }
 
 }  // namespace
+
+Eigen::Vector3d SensorBandStd(const SensorResidualStats& stats, const ImuResidualOptions& options) {
+  Eigen::Vector3d variance = Eigen::Vector3d::Zero();
+  for (size_t b = 0; b < stats.band_variance.size(); ++b) {
+    if (options.band_edges_hz[b] >= options.sensor_band_from_hz) variance += stats.band_variance[b];
+  }
+  return variance.cwiseSqrt();
+}
 
 StatusOr<ImuResidualStats> MeasureImuResiduals(const SimulatedSequence& sequence, const ImuResidualOptions& options) {
   const size_t n = sequence.imu.size();

@@ -108,10 +108,34 @@ Status ParseTrajectory(const YamlReader& r, const std::string& base_dir, Traject
   return Checked(g, o->spline.Validate());
 }
 
+Status ParseVibration(const YamlReader& r, std::vector<VibrationMode>* modes) {
+  if (!r.Has("vibration")) return Status::Ok();
+  const YAML::Node list = r.node()["vibration"];
+  if (!list.IsSequence()) return r.Error("vibration", "expected a list of modes");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const std::string key = (r.key_path().empty() ? "" : r.key_path() + ".") + "vibration[" + std::to_string(i) + "]";
+    const YamlReader m(list[i], r.source(), key);
+    if (Status s = m.CheckKnownKeys({"frequency_hz", "bandwidth_hz", "gyro_std", "accel_std"}); !s.ok()) return s;
+    VibrationMode mode;
+    if (Status s = m.GetRequired("frequency_hz", &mode.frequency_hz); !s.ok()) return s;
+    if (Status s = m.GetRequired("bandwidth_hz", &mode.bandwidth_hz); !s.ok()) return s;
+    if (Status s = GetVectors(m, {{"gyro_std", &mode.gyro_std}, {"accel_std", &mode.accel_std}}); !s.ok()) return s;
+    modes->push_back(mode);
+  }
+  return Status::Ok();
+}
+
+Status ParseBiasInstability(const YamlReader& r, BiasInstability* o) {
+  if (Status s = r.CheckKnownKeys({"correlation_time_s", "gyro_std", "accel_std"}); !s.ok()) return s;
+  if (Status s = r.Get("correlation_time_s", &o->correlation_time_s); !s.ok()) return s;
+  return GetVectors(r, {{"gyro_std", &o->gyro_std}, {"accel_std", &o->accel_std}});
+}
+
 Status ParseImu(const YamlReader& r, ImuSimOptions* o) {
   if (Status s = r.CheckKnownKeys({"rate_hz", "gyroscope_noise_density", "gyroscope_random_walk",
                                    "accelerometer_noise_density", "accelerometer_random_walk", "add_noise",
-                                   "add_bias_random_walk", "initial_gyro_bias", "initial_accel_bias"});
+                                   "add_bias_random_walk", "initial_gyro_bias", "initial_accel_bias", "vibration",
+                                   "bias_instability"});
       !s.ok()) {
     return s;
   }
@@ -126,6 +150,8 @@ Status ParseImu(const YamlReader& r, ImuSimOptions* o) {
   if (Status s = r.Get("add_noise", &o->add_noise); !s.ok()) return s;
   if (Status s = r.Get("add_bias_random_walk", &o->add_bias_random_walk); !s.ok()) return s;
   if (Status s = GetVectors(r, {{"initial_gyro_bias", &o->bg0}, {"initial_accel_bias", &o->ba0}}); !s.ok()) return s;
+  if (Status s = ParseVibration(r, &o->vibration); !s.ok()) return s;
+  if (Status s = ParseBiasInstability(r.Child("bias_instability"), &o->bias_instability); !s.ok()) return s;
   return Checked(r, o->Validate());
 }
 

@@ -14,7 +14,14 @@ namespace vio::sim {
 namespace {
 
 // Independent random streams derived from the scenario seed.
-enum Stream : uint64_t { kImuStream = 1, kLandmarkStream = 2, kFeatureNoiseStream = 3, kPixelNoiseStream = 4, kSceneStream = 5 };
+enum Stream : uint64_t {
+  kImuStream = 1,
+  kLandmarkStream = 2,
+  kFeatureNoiseStream = 3,
+  kPixelNoiseStream = 4,
+  kSceneStream = 5,
+  kImuErrorStream = 6
+};
 
 Status CameraError(int index, const std::string& what) {
   return Status::Error("cameras[" + std::to_string(index) + "]: " + what);
@@ -53,6 +60,95 @@ struct ImuStream {
   std::vector<Eigen::Vector3d> bg, ba;
 };
 
+/// One axis of a vibration mode: y_k = a1 y_{k-1} + a2 y_{k-2} + g (w_k - w_{k-2}), w white unit:
+/// zeros at DC and at the Nyquist rate keep the skirts of a mode out of the other bands.
+class Resonator {
+ public:
+  Resonator(const VibrationMode& mode, double dt) {
+    const double r = std::exp(-M_PI * mode.bandwidth_hz * dt);
+    a1_ = 2.0 * r * std::cos(2.0 * M_PI * mode.frequency_hz * dt);
+    a2_ = -r * r;
+    // Unit-gain output variance: energy of the response to w = (1, 0, 0, ...), i.e. input (1, 0, -1, 0, ...).
+    double h2 = 0.0, h1 = 1.0, energy = 1.0;
+    for (int k = 1; k < 1'000'000 && (k < 3 || std::abs(h1) + std::abs(h2) > 1e-12); ++k) {
+      const double h = a1_ * h1 + a2_ * h2 - (k == 2 ? 1.0 : 0.0);
+      energy += h * h;
+      h2 = h1;
+      h1 = h;
+    }
+    unit_gain_ = 1.0 / std::sqrt(energy);
+    // Start stationary: run the transient out (ten amplitude time constants) before the first sample.
+    warmup_samples_ = static_cast<int>(std::ceil(10.0 / (M_PI * mode.bandwidth_hz * dt)));
+  }
+  int warmup_samples() const { return warmup_samples_; }
+  /// Next unit-variance output for white input w.
+  double Next(double w) {
+    const double y = a1_ * y1_ + a2_ * y2_ + unit_gain_ * (w - w2_);
+    y2_ = y1_;
+    y1_ = y;
+    w2_ = w1_;
+    w1_ = w;
+    return y;
+  }
+
+ private:
+  double a1_ = 0.0, a2_ = 0.0, unit_gain_ = 0.0;
+  double y1_ = 0.0, y2_ = 0.0, w1_ = 0.0, w2_ = 0.0;
+  int warmup_samples_ = 0;
+};
+
+/// The errors of ImuSimOptions::vibration and bias_instability, sample by sample.
+class ImuErrorModel {
+ public:
+  ImuErrorModel(const ImuSimOptions& options, uint64_t seed)
+      : options_(options), rng_(internal::DeriveSeed(seed, kImuErrorStream)) {
+    const double dt = 1.0 / options.rate_hz;
+    for (const VibrationMode& mode : options.vibration) {
+      for (int i = 0; i < 6; ++i) resonators_.emplace_back(mode, dt);  // gyro x y z, accel x y z
+      for (int k = 0; k < resonators_.back().warmup_samples(); ++k) NextVibration();
+    }
+    const BiasInstability& b = options.bias_instability;
+    phi_ = std::exp(-dt / b.correlation_time_s);
+    gm_gyro_ = b.gyro_std.cwiseProduct(Normal3());
+    gm_accel_ = b.accel_std.cwiseProduct(Normal3());
+  }
+  bool enabled() const {
+    const BiasInstability& b = options_.bias_instability;
+    return !options_.vibration.empty() || !b.gyro_std.isZero() || !b.accel_std.isZero();
+  }
+  /// Adds the error at this sample and steps the processes.
+  void Apply(io::ImuRecord* record) {
+    Eigen::Vector3d gyro, accel;
+    std::tie(gyro, accel) = NextVibration();
+    record->gyro += gyro + gm_gyro_;
+    record->accel += accel + gm_accel_;
+    const double innovation = std::sqrt(1.0 - phi_ * phi_);
+    gm_gyro_ = phi_ * gm_gyro_ + innovation * options_.bias_instability.gyro_std.cwiseProduct(Normal3());
+    gm_accel_ = phi_ * gm_accel_ + innovation * options_.bias_instability.accel_std.cwiseProduct(Normal3());
+  }
+
+ private:
+  Eigen::Vector3d Normal3() { return Eigen::Vector3d(rng_.Normal(), rng_.Normal(), rng_.Normal()); }
+  /// Sum over the modes (gyro, accel); every resonator is stepped.
+  std::pair<Eigen::Vector3d, Eigen::Vector3d> NextVibration() {
+    Eigen::Vector3d gyro = Eigen::Vector3d::Zero(), accel = Eigen::Vector3d::Zero();
+    for (size_t m = 0; 6 * m < resonators_.size(); ++m) {
+      const VibrationMode& mode = options_.vibration[m];
+      for (int a = 0; a < 3; ++a) {
+        gyro[a] += mode.gyro_std[a] * resonators_[6 * m + a].Next(rng_.Normal());
+        accel[a] += mode.accel_std[a] * resonators_[6 * m + 3 + a].Next(rng_.Normal());
+      }
+    }
+    return {gyro, accel};
+  }
+
+  const ImuSimOptions& options_;
+  internal::Random rng_;
+  std::vector<Resonator> resonators_;
+  double phi_ = 0.0;
+  Eigen::Vector3d gm_gyro_ = Eigen::Vector3d::Zero(), gm_accel_ = Eigen::Vector3d::Zero();
+};
+
 ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory, TimestampNs origin_ns, uint64_t seed) {
   internal::Random rng(internal::DeriveSeed(seed, kImuStream));
   const double dt = 1.0 / options.rate_hz;
@@ -62,6 +158,8 @@ ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory
   const double gyro_step = options.add_bias_random_walk ? noise.GyroBiasStepSigma(dt) : 0.0;
   const double accel_step = options.add_bias_random_walk ? noise.AccelBiasStepSigma(dt) : 0.0;
   auto normal3 = [&rng]() { return Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()); };
+  ImuErrorModel errors(options, seed);
+  const bool add_errors = errors.enabled();
 
   ImuStream out;
   Eigen::Vector3d bg = options.bg0, ba = options.ba0;
@@ -75,6 +173,7 @@ ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory
     record.t_ns = t_ns;
     record.gyro = ideal.gyro + bg + gyro_sigma * normal3();
     record.accel = ideal.accel + ba + accel_sigma * normal3();
+    if (add_errors) errors.Apply(&record);
     out.records.push_back(record);
     out.bg.push_back(bg);
     out.ba.push_back(ba);
@@ -208,6 +307,23 @@ Status ImuSimOptions::Validate() const {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return Status::Error("imu.rate_hz: must be > 0");
   if (Status s = noise.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
   if (!bg0.allFinite() || !ba0.allFinite()) return Status::Error("imu.initial biases: must be finite");
+  auto non_negative = [](const Eigen::Vector3d& v) { return v.allFinite() && v.minCoeff() >= 0.0; };
+  for (size_t m = 0; m < vibration.size(); ++m) {
+    const VibrationMode& v = vibration[m];
+    const std::string at = "imu.vibration[" + std::to_string(m) + "].";
+    if (!(v.frequency_hz > 0.0 && v.frequency_hz < rate_hz / 2.0)) {
+      return Status::Error(at + "frequency_hz: must be in (0, rate_hz / 2)");
+    }
+    if (!(v.bandwidth_hz > 0.0) || !std::isfinite(v.bandwidth_hz)) return Status::Error(at + "bandwidth_hz: must be > 0");
+    if (!non_negative(v.gyro_std) || !non_negative(v.accel_std)) return Status::Error(at + "gyro_std, accel_std: must be >= 0");
+  }
+  const BiasInstability& b = bias_instability;
+  if (!(b.correlation_time_s > 0.0) || !std::isfinite(b.correlation_time_s)) {
+    return Status::Error("imu.bias_instability.correlation_time_s: must be > 0");
+  }
+  if (!non_negative(b.gyro_std) || !non_negative(b.accel_std)) {
+    return Status::Error("imu.bias_instability.gyro_std, accel_std: must be >= 0");
+  }
   return Status::Ok();
 }
 

@@ -128,11 +128,14 @@ void PrintSensor(const char* name, const vio::sim::SensorResidualStats& s, const
   for (size_t i = 0; i < s.integrated_rms.size(); ++i) {
     std::printf(" %.5f over %.1f s", s.integrated_rms[i], o.integration_windows_s[i]);
   }
-  std::printf(" (white-noise equivalent %.3g /sqrt(Hz)); band std", s.equivalent_density);
+  std::printf(" (white-noise equivalent %.3g /sqrt(Hz)); band std (all axes; x y z)", s.equivalent_density);
   for (size_t b = 0; b < s.band_variance.size(); ++b) {
-    std::printf(" %.0f-%.0f Hz %.5f", o.band_edges_hz[b], o.band_edges_hz[b + 1], std::sqrt(s.band_variance[b]));
+    const Eigen::Vector3d axes = s.band_variance[b].cwiseSqrt();
+    std::printf(" %.0f-%.0f Hz %.5f (%.5f %.5f %.5f)", o.band_edges_hz[b], o.band_edges_hz[b + 1],
+                std::sqrt(s.band_variance[b].sum()), axes.x(), axes.y(), axes.z());
   }
-  std::printf("\n");
+  const Eigen::Vector3d above = vio::sim::SensorBandStd(s, o);
+  std::printf("; std from %.0f Hz per axis %.5f %.5f %.5f\n", o.sensor_band_from_hz, above.x(), above.y(), above.z());
 }
 
 vio::Status PrintImuResiduals(const vio::sim::SimulatedSequence& sequence) {

@@ -47,6 +47,25 @@ struct TrajectoryOptions {
   Status Validate() const;
 };
 
+/// Narrow-band vibration (e.g. a MAV's rotors) on every axis: white noise through a band-pass
+/// resonator (a pole pair at frequency_hz with -3 dB width bandwidth_hz, zeros at DC and Nyquist: it adds
+/// almost nothing to a long integration), scaled to the given standard deviation per axis.
+struct VibrationMode {
+  double frequency_hz = 0.0;  ///< In (0, rate_hz / 2).
+  double bandwidth_hz = 0.0;  ///< > 0.
+  Eigen::Vector3d gyro_std = Eigen::Vector3d::Zero();   ///< rad/s, per axis of b.
+  Eigen::Vector3d accel_std = Eigen::Vector3d::Zero();  ///< m/s^2, per axis of b.
+};
+
+/// Bias instability: a first-order Gauss-Markov error per axis, stationary from the first sample.
+/// It is not part of the true biases written to the groundtruth (those are the slow random walk, as
+/// a real groundtruth's bias estimates are): to the estimator it is correlated noise.
+struct BiasInstability {
+  double correlation_time_s = 1.0;                      ///< > 0.
+  Eigen::Vector3d gyro_std = Eigen::Vector3d::Zero();   ///< rad/s, per axis.
+  Eigen::Vector3d accel_std = Eigen::Vector3d::Zero();  ///< m/s^2, per axis.
+};
+
 struct ImuSimOptions {
   double rate_hz = 200.0;
   ImuNoise noise;                      ///< Continuous-time densities (defaults: EuRoC ADIS16448).
@@ -54,6 +73,10 @@ struct ImuSimOptions {
   bool add_bias_random_walk = true;    ///< Biases drift from (bg0, ba0) with the random-walk densities.
   Eigen::Vector3d bg0 = Eigen::Vector3d::Zero();  ///< Initial gyro bias, rad/s, in b.
   Eigen::Vector3d ba0 = Eigen::Vector3d::Zero();  ///< Initial accelerometer bias, m/s^2, in b.
+  /// Errors beyond the datasheet model, fitted to a real MAV IMU in configs/sim/euroc_room_real_imu_model.yaml;
+  /// none by default. Drawn from their own random stream, so they leave the other errors unchanged.
+  std::vector<VibrationMode> vibration;
+  BiasInstability bias_instability;
 
   Status Validate() const;
 };
