@@ -298,7 +298,7 @@ TEST(StagesOnTruePoses, AccelBiasPriorPullsTheBiasToZero) {
   const double sfm_scale = 0.37, start = 2.0;
   const std::vector<CameraKeyframe> kfs =
       test::TruthKeyframes(seq, start, 30, 6, sfm_scale, 0.02 * M_PI / 180.0, 0.001 * sfm_scale, 1);
-  const std::vector<ImuSample> imu = seq.ImuSamples();
+  const ImuBuffer imu = ImuBuffer::FromSamples(seq.ImuSamples()).value();
   const GyroAlignmentResult g = AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
   ASSERT_EQ(g.failure, InitFailure::kNone) << g.message;
   StatusOr<std::vector<ImuPreintegration>> pims =
