@@ -27,12 +27,12 @@ inline bool SharedDataRequired() {
 
 /// First statement of a test that reads ../shared/data: skips it (saying why) where the data is
 /// absent, fails it where the data is required.
-#define VIO_SKIP_WITHOUT_SHARED_DATA()                                                          \
-  do {                                                                                          \
-    if (!::vio::test::SharedDataAvailable()) {                                                  \
+#define VIO_SKIP_WITHOUT_SHARED_DATA()                                                                       \
+  do {                                                                                                       \
+    if (!::vio::test::SharedDataAvailable()) {                                                               \
       if (::vio::test::SharedDataRequired()) FAIL() << "no shared data at " << ::vio::test::SharedDataDir(); \
-      GTEST_SKIP() << "no shared data at " << ::vio::test::SharedDataDir();                    \
-    }                                                                                           \
+      GTEST_SKIP() << "no shared data at " << ::vio::test::SharedDataDir();                                  \
+    }                                                                                                        \
   } while (false)
 
 namespace vio::test {

@@ -45,10 +45,9 @@ StatusOr<FeatureTracker> FeatureTracker::Create(const FrontendOptions& options, 
   cv::Mat valid(camera.height(), camera.width(), CV_8UC1, cv::Scalar(255));
   if (!mask.empty()) {
     if (mask.type() != CV_8UC1 || mask.cols != camera.width() || mask.rows != camera.height()) {
-      return Status::Error("FeatureTracker::Create: mask must be CV_8UC1 of size " +
-                           std::to_string(camera.width()) + "x" + std::to_string(camera.height()) + ", got " +
-                           cv::typeToString(mask.type()) + " " + std::to_string(mask.cols) + "x" +
-                           std::to_string(mask.rows));
+      return Status::Error("FeatureTracker::Create: mask must be CV_8UC1 of size " + std::to_string(camera.width()) +
+                           "x" + std::to_string(camera.height()) + ", got " + cv::typeToString(mask.type()) + " " +
+                           std::to_string(mask.cols) + "x" + std::to_string(mask.rows));
     }
     valid.setTo(0, mask == 0);
   }
@@ -80,13 +79,11 @@ Status FeatureTracker::CheckInput(double t, const cv::Mat& image) const {
   if (!std::isfinite(t)) return Status::Error(where + "time is not finite");
   if (image.empty()) return Status::Error(where + "image is empty");
   if (image.type() != CV_8UC1) {
-    return Status::Error(where + "image must be 8-bit single-channel (CV_8UC1), got " +
-                         cv::typeToString(image.type()));
+    return Status::Error(where + "image must be 8-bit single-channel (CV_8UC1), got " + cv::typeToString(image.type()));
   }
   if (image.cols != camera_->width() || image.rows != camera_->height()) {
     return Status::Error(where + "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
-                         ", camera is " + std::to_string(camera_->width()) + "x" +
-                         std::to_string(camera_->height()));
+                         ", camera is " + std::to_string(camera_->width()) + "x" + std::to_string(camera_->height()));
   }
   if (last_t_ && t <= *last_t_) {
     return Status::Error(where + "not after the previous frame (t=" + TimeText(*last_t_) + "); frame dropped");
@@ -182,8 +179,8 @@ void FeatureTracker::TrackPrevious(const std::optional<Eigen::Quaterniond>& R_pr
   for (size_t i = 0; i < n; ++i) back_pts_[i] = tracked_pts_[i] - (back_pts_[i] - pts_[i]);
   // Over the whole pyramid: giving each point only the levels its distance to undo needs rejected
   // as many tracks but made the estimator's trajectory worse (rendered MH_01 ATE 0.018 -> 0.026 m).
-  cv::calcOpticalFlowPyrLK(pyramid_curr_, pyramid_prev_, tracked_pts_, back_pts_, back_status_, cv::noArray(),
-                           window, options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(pyramid_curr_, pyramid_prev_, tracked_pts_, back_pts_, back_status_, cv::noArray(), window,
+                           options_.pyramid_levels, criteria, cv::OPTFLOW_USE_INITIAL_FLOW);
 
   const double fb_sq = options_.fb_threshold_px * options_.fb_threshold_px;
   keep_.assign(n, 0);
@@ -231,8 +228,7 @@ void FeatureTracker::RefineWithReferences(const cv::Mat& image) {
     Eigen::Vector2d refined_normalized;
     const bool accepted = result.converged && result.residual_ratio <= options_.affine_max_residual &&
                           (warp.centre - ToEigen(pts_[i])).norm() <= kMaxAffineCorrectionPx &&
-                          Trackable(ToCv(warp.centre)) &&
-                          camera_->PixelToNormalized(warp.centre, &refined_normalized);
+                          Trackable(ToCv(warp.centre)) && camera_->PixelToNormalized(warp.centre, &refined_normalized);
     if (!accepted) {
       Reanchor(image, i);
       continue;
@@ -325,10 +321,9 @@ void FeatureTracker::CollectCandidates(const cv::Mat& level_image) {
     unsigned char* __restrict peak = peak_row_.data();
     for (int x = 1; x + 1 < cols; ++x) {
       const float v = row[x];
-      peak[x] = static_cast<unsigned char>((v >= threshold) & (free[x] != 0) & (v >= row[x - 1]) &
-                                           (v >= row[x + 1]) & (v >= above[x - 1]) & (v >= above[x]) &
-                                           (v >= above[x + 1]) & (v >= below[x - 1]) & (v >= below[x]) &
-                                           (v >= below[x + 1]));
+      peak[x] = static_cast<unsigned char>((v >= threshold) & (free[x] != 0) & (v >= row[x - 1]) & (v >= row[x + 1]) &
+                                           (v >= above[x - 1]) & (v >= above[x]) & (v >= above[x + 1]) &
+                                           (v >= below[x - 1]) & (v >= below[x]) & (v >= below[x + 1]));
     }
     const unsigned char* end = peak + cols - 1;
     for (const unsigned char* p = peak + 1; p < end; ++p) {
@@ -366,8 +361,7 @@ void FeatureTracker::SnapToCorners(const cv::Mat& image, float max_shift_px, std
   refined_pts_.assign(pts->begin(), pts->end());
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.max_iterations,
                                   options_.convergence_eps_px);
-  cv::cornerSubPix(image, refined_pts_, cv::Size(kSubpixelHalfWindow, kSubpixelHalfWindow), cv::Size(-1, -1),
-                   criteria);
+  cv::cornerSubPix(image, refined_pts_, cv::Size(kSubpixelHalfWindow, kSubpixelHalfWindow), cv::Size(-1, -1), criteria);
   for (size_t i = 0; i < pts->size(); ++i) {
     const cv::Point2f d = refined_pts_[i] - (*pts)[i];
     if (d.dot(d) <= max_shift_px * max_shift_px) (*pts)[i] = refined_pts_[i];

@@ -21,8 +21,8 @@ double LineDistancePx(const Eigen::Vector3d& l, const Eigen::Vector2d& x, double
 
 }  // namespace
 
-std::optional<double> EpipolarDistancePx(const Eigen::Vector2d& x_a, const Eigen::Vector2d& x_b,
-                                         const Pose& T_a_b, double fx, double fy) {
+std::optional<double> EpipolarDistancePx(const Eigen::Vector2d& x_a, const Eigen::Vector2d& x_b, const Pose& T_a_b,
+                                         double fx, double fy) {
   if (T_a_b.p().squaredNorm() == 0.0) return std::nullopt;
   // Only the baseline direction matters: scale does not change the line.
   const Eigen::Matrix3d E = Hat(T_a_b.p().normalized()) * T_a_b.R();

@@ -5,13 +5,13 @@
 #include <memory>
 #include <string>
 
-#include <Eigen/SVD>
 #include <ceres/ceres.h>
+#include <Eigen/SVD>
 
+#include "reprojection_error.h"
 #include "vio/core/so3.h"
 #include "vio/core/time.h"
 #include "vio/initializer/gyro_rotation_factor.h"
-#include "reprojection_error.h"
 
 namespace vio {
 namespace {
@@ -62,8 +62,7 @@ struct PairData {
   Eigen::Matrix3d sqrt_information;
 };
 
-std::vector<PairData> MakePairs(const std::vector<CameraKeyframe>& keyframes,
-                                const std::vector<Eigen::Vector3d>& rates,
+std::vector<PairData> MakePairs(const std::vector<CameraKeyframe>& keyframes, const std::vector<Eigen::Vector3d>& rates,
                                 const std::vector<ImuPreintegration>& pims, double camera_sigma) {
   std::vector<PairData> pairs;
   pairs.reserve(pims.size());
@@ -100,9 +99,9 @@ bool SolveRotationProblem(const std::vector<PairData>& pairs, const GyroAlignmen
   if (!guess.estimate_rotation) problem.SetParameterBlockConstant(q);
   if (!guess.estimate_td) problem.SetParameterBlockConstant(&dtd);
   if (guess.bg_prior_sigma > 0.0) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(
-                                 new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
-                             nullptr, bg);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
+        nullptr, bg);
   }
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
@@ -179,9 +178,8 @@ double RobustFeatureSigma(const std::vector<TrackedFrame>& frames, const SfmResu
 }  // namespace
 
 StatusOr<std::vector<ImuPreintegration>> PreintegrateKeyframes(const std::vector<CameraKeyframe>& keyframes,
-                                                               const ImuBuffer& imu, double td,
-                                                               const ImuNoise& noise, const Eigen::Vector3d& bg,
-                                                               const Eigen::Vector3d& ba) {
+                                                               const ImuBuffer& imu, double td, const ImuNoise& noise,
+                                                               const Eigen::Vector3d& bg, const Eigen::Vector3d& ba) {
   std::vector<ImuPreintegration> pims;
   if (keyframes.size() < 2) return pims;
   pims.reserve(keyframes.size() - 1);
@@ -292,9 +290,9 @@ GyroAlignmentResult AlignGyroscope(const std::vector<CameraKeyframe>& keyframes,
         }
         result.linear = SolveExtrinsicRotationLinear(q_b, q_c, options.robust_threshold_deg * M_PI / 180.0);
         if (result.linear.excitation < options.min_rotation_excitation) {
-          return fail(InitFailure::kNotEnoughRotation,
-                      "rotation excitation " + std::to_string(result.linear.excitation) + " < " +
-                          std::to_string(options.min_rotation_excitation));
+          return fail(InitFailure::kNotEnoughRotation, "rotation excitation " +
+                                                           std::to_string(result.linear.excitation) + " < " +
+                                                           std::to_string(options.min_rotation_excitation));
         }
         if (guess.use_linear_rotation) state.q_b_c = result.linear.q_b_c;
       }
@@ -376,13 +374,13 @@ VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& 
   for (size_t k = 0; k < pairs.size(); ++k) {
     const int i = stage1.first_keyframe + static_cast<int>(k);
     problem.AddResidualBlock(new VisualGyroRotationFactor(pairs[k].measurement, pairs[k].sqrt_information),
-                             new ceres::HuberLoss(options.huber_threshold), poses[i].data(), poses[i + 1].data(),
-                             q_b_c, &dtd, bg);
+                             new ceres::HuberLoss(options.huber_threshold), poses[i].data(), poses[i + 1].data(), q_b_c,
+                             &dtd, bg);
   }
   if (guess.bg_prior_sigma > 0.0) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(
-                                 new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
-                             nullptr, bg);
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
+        nullptr, bg);
   }
   for (int k = 0; k < n; ++k) {
     if (!problem.HasParameterBlock(poses[k].data())) continue;

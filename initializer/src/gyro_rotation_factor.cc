@@ -30,8 +30,7 @@ GyroRotationMeasurement GyroRotationMeasurement::FromPreintegration(const ImuPre
 }
 
 Eigen::Vector3d EvaluateGyroRotationResidual(const GyroRotationMeasurement& m, const Eigen::Quaterniond& q_b_c,
-                                             double dtd, const Eigen::Vector3d& bg,
-                                             GyroRotationJacobians* jacobians) {
+                                             double dtd, const Eigen::Vector3d& bg, GyroRotationJacobians* jacobians) {
   // Notation of the header: A = dR(bg)^T, X = R_b_c, M = Exp(w_i dtd) R_ci_cj Exp(-w_j dtd), E = A X M X^T.
   const Eigen::Vector3d u = -m.dR_dbg * (bg - m.bg_lin);
   const Eigen::Matrix3d exp_u = so3::Exp(u);
@@ -116,8 +115,7 @@ bool GyroRotationFactor::Evaluate(double const* const* parameters, double* resid
   return true;
 }
 
-bool VisualGyroRotationFactor::Evaluate(double const* const* parameters, double* residuals,
-                                        double** jacobians) const {
+bool VisualGyroRotationFactor::Evaluate(double const* const* parameters, double* residuals, double** jacobians) const {
   const Eigen::Quaterniond q_ci_c0 = Eigen::Map<const Eigen::Quaterniond>(parameters[0]).normalized();
   const Eigen::Quaterniond q_cj_c0 = Eigen::Map<const Eigen::Quaterniond>(parameters[1]).normalized();
   const Eigen::Quaterniond q_b_c = Eigen::Map<const Eigen::Quaterniond>(parameters[2]).normalized();
@@ -131,7 +129,8 @@ bool VisualGyroRotationFactor::Evaluate(double const* const* parameters, double*
   Eigen::Map<Eigen::Vector3d> residual(residuals);
   residual = sqrt_information_ * r;
   if (!want_jacobians) return true;
-  // R_ci_c0 Exp(phi_i) R_cj_c0^T = R_ci_cj Exp(R_cj_c0 phi_i); R_ci_c0 (R_cj_c0 Exp(phi_j))^T = R_ci_cj Exp(-R_cj_c0 phi_j).
+  // R_ci_c0 Exp(phi_i) R_cj_c0^T = R_ci_cj Exp(R_cj_c0 phi_i); R_ci_c0 (R_cj_c0 Exp(phi_j))^T = R_ci_cj Exp(-R_cj_c0
+  // phi_j).
   const Eigen::Matrix3d d_phi_i = sqrt_information_ * J.d_camera * q_cj_c0.toRotationMatrix();
   if (jacobians[0] != nullptr) {
     Eigen::Map<Eigen::Matrix<double, 3, 4, Eigen::RowMajor>> j(jacobians[0]);

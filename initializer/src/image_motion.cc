@@ -24,8 +24,7 @@ constexpr int kReweightingIterations = 3;
 Eigen::Matrix<double, 2, kNumParameters> FieldRows(const Eigen::Vector2d& p) {
   const double x = p.x(), y = p.y();
   Eigen::Matrix<double, 2, kNumParameters> rows;
-  rows << 1, x, y, 0, 0, 0, x * x, x * y,
-          0, 0, 0, 1, x, y, x * y, y * y;
+  rows << 1, x, y, 0, 0, 0, x * x, x * y, 0, 0, 0, 1, x, y, x * y, y * y;
   return rows;
 }
 
@@ -51,7 +50,8 @@ ImageMotion MeasureImageMotion(const TrackedFrame& older, const TrackedFrame& ne
   std::vector<double> norms(n);
   double sigma = 0.0;
   for (int iteration = 0; iteration <= kReweightingIterations; ++iteration) {
-    Eigen::Matrix<double, kNumParameters, kNumParameters> H = Eigen::Matrix<double, kNumParameters, kNumParameters>::Zero();
+    Eigen::Matrix<double, kNumParameters, kNumParameters> H =
+        Eigen::Matrix<double, kNumParameters, kNumParameters>::Zero();
     Eigen::Matrix<double, kNumParameters, 1> b = Eigen::Matrix<double, kNumParameters, 1>::Zero();
     for (int i = 0; i < n; ++i) {
       const Eigen::Matrix<double, 2, kNumParameters> A = FieldRows(points[i]);

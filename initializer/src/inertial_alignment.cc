@@ -23,13 +23,13 @@ struct TripletRows {
 
 struct TripletTerms {
   double dt12, dt23;
-  Eigen::Vector3d lambda;    // coefficient of s
-  Eigen::Matrix3d phi;       // coefficient of p_b_c
-  double beta;               // coefficient of g (times identity)
-  Eigen::Vector3d gamma;     // right-hand side at ba = 0
-  Eigen::Matrix3d zeta;      // coefficient of ba
-  double imu_variance;       // of gamma (isotropic approximation)
-  double camera_weight;      // gamma error per unit of camera-position error times s
+  Eigen::Vector3d lambda;  // coefficient of s
+  Eigen::Matrix3d phi;     // coefficient of p_b_c
+  double beta;             // coefficient of g (times identity)
+  Eigen::Vector3d gamma;   // right-hand side at ba = 0
+  Eigen::Matrix3d zeta;    // coefficient of ba
+  double imu_variance;     // of gamma (isotropic approximation)
+  double camera_weight;    // gamma error per unit of camera-position error times s
 };
 
 std::vector<Eigen::Matrix3d> BodyRotations(const InertialAlignmentInput& input) {
@@ -123,7 +123,8 @@ WeightedSolution SolveRobust(std::vector<TripletRows>& rows, const std::vector<T
 
     for (size_t k = 0; k < rows.size(); ++k) rows[k].sigma = CameraSigma(triplets[k], solution.x(0), extent, options);
     std::vector<double> normalized(rows.size());
-    for (size_t k = 0; k < rows.size(); ++k) normalized[k] = (rows[k].A * solution.x - rows[k].b).norm() / rows[k].sigma;
+    for (size_t k = 0; k < rows.size(); ++k)
+      normalized[k] = (rows[k].A * solution.x - rows[k].b).norm() / rows[k].sigma;
     std::vector<double> sorted = normalized;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
     const double scale = std::max(kMadToSigma * sorted[sorted.size() / 2], 1e-12);
@@ -146,13 +147,12 @@ bool CheckInput(const InertialAlignmentInput& input, InertialAlignmentResult* re
   }
   if (input.keyframes->size() < 5) {
     result->failure = InitFailure::kTooFewKeyframes;
-    result->message = "scale/gravity/translation needs at least 5 keyframes, got " +
-                      std::to_string(input.keyframes->size());
+    result->message =
+        "scale/gravity/translation needs at least 5 keyframes, got " + std::to_string(input.keyframes->size());
     return false;
   }
   return true;
 }
-
 
 }  // namespace
 

@@ -123,15 +123,16 @@ Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
       Attempt(imu);
     } else {
       result_.reason = InitFailure::kTooFewKeyframes;
-      result_.message = std::to_string(window_.size()) + " of " + std::to_string(options_.keyframes.min_keyframes) +
-                        " keyframes";
+      result_.message =
+          std::to_string(window_.size()) + " of " + std::to_string(options_.keyframes.min_keyframes) + " keyframes";
     }
   }
   if (!done() && options_.convergence.max_data_time_s > 0.0 &&
       result_.data_time_s > options_.convergence.max_data_time_s) {
     result_.status = InitStatus::kFailed;
-    result_.message = "timed out after " + std::to_string(result_.data_time_s) + " s; last reason: " +
-                      ToString(result_.reason) + (result_.message.empty() ? "" : " (" + result_.message + ")");
+    result_.message = "timed out after " + std::to_string(result_.data_time_s) +
+                      " s; last reason: " + ToString(result_.reason) +
+                      (result_.message.empty() ? "" : " (" + result_.message + ")");
     result_.reason = InitFailure::kTimedOut;
   }
   return Status::Ok();
@@ -154,8 +155,8 @@ bool Initializer::UpdateStatic(const TrackedFrame& frame, const ImuBuffer& imu) 
   Eigen::Vector3d g_sum = Eigen::Vector3d::Zero(), g_sq = Eigen::Vector3d::Zero();
   Eigen::Vector3d a_sum = Eigen::Vector3d::Zero(), a_sq = Eigen::Vector3d::Zero();
   int n = 0;
-  for (auto it = std::lower_bound(imu.begin(), imu.end(), oldest.t,
-                                  [](const ImuSample& s, double t) { return s.t < t; });
+  for (auto it =
+           std::lower_bound(imu.begin(), imu.end(), oldest.t, [](const ImuSample&s, double t) { return s.t < t; });
        it != imu.end() && it->t <= frame.t; ++it) {
     g_sum += it->gyro;
     g_sq += it->gyro.cwiseProduct(it->gyro);
@@ -259,7 +260,8 @@ void Initializer::Attempt(const ImuBuffer& imu) {
   if (previous_ && guess.estimate_td) guess.td = previous_->td;  // converges in fewer compensations
   if (use_static) {
     guess.bg = result_.static_prior->bg;
-    guess.bg_prior_sigma = std::hypot(result_.static_prior->bg_sigma.maxCoeff(), options_.static_start.gyro_bias_prior_sigma);
+    guess.bg_prior_sigma =
+        std::hypot(result_.static_prior->bg_sigma.maxCoeff(), options_.static_start.gyro_bias_prior_sigma);
   }
   GyroAlignmentResult gyro = AlignGyroscope(sfm.keyframes, imu, sensors_.imu_noise, options_.gyro, guess);
   times.gyro_ms = MillisecondsSince(stage);
@@ -299,7 +301,8 @@ void Initializer::Attempt(const ImuBuffer& imu) {
   while (first <= last && !imu.Covers(CameraToImuTime(all_keyframes[first].t_cam, gyro.td))) ++first;
   while (last >= first && !imu.Covers(CameraToImuTime(all_keyframes[last].t_cam, gyro.td))) --last;
   if (last - first + 1 < 3) {
-    return finish(InitFailure::kNotEnoughImu, "IMU does not cover 3 keyframes at td = " + std::to_string(gyro.td) + " s");
+    return finish(InitFailure::kNotEnoughImu,
+                  "IMU does not cover 3 keyframes at td = " + std::to_string(gyro.td) + " s");
   }
   const std::vector<CameraKeyframe> keyframes(all_keyframes.begin() + first, all_keyframes.begin() + last + 1);
   StatusOr<std::vector<ImuPreintegration>> pims =
@@ -316,8 +319,9 @@ void Initializer::Attempt(const ImuBuffer& imu) {
     Eigen::Matrix3d R_b0_bs = Eigen::Matrix3d::Identity();
     const double t_b0 = CameraToImuTime(keyframes.front().t_cam, gyro.td);
     if (t_b0 > result_.static_prior->t_end + 1e-3) {
-      StatusOr<ImuPreintegration> carry = ImuPreintegration::Create(
-          imu.Slice(result_.static_prior->t_end, t_b0), result_.static_prior->t_end, t_b0, sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
+      StatusOr<ImuPreintegration> carry =
+          ImuPreintegration::Create(imu.Slice(result_.static_prior->t_end, t_b0), result_.static_prior->t_end, t_b0,
+                                    sensors_.imu_noise, gyro.bg, Eigen::Vector3d::Zero());
       if (carry.ok()) R_b0_bs = carry->delta_q().toRotationMatrix().transpose();
     }
     input.gravity_direction_prior_c0 = R_c0_b0 * R_b0_bs * result_.static_prior->gravity_direction_b;

@@ -91,9 +91,10 @@ std::string ToString(InitFailure failure) {
 }
 
 Status KeyframeOptions::Validate() const {
-  const Status s = First(Positive("min_parallax_px", min_parallax_px), AtLeast("min_tracked_features", min_tracked_features, 0),
-                         Positive("max_interval_s", max_interval_s), AtLeast("min_keyframes", min_keyframes, 5),
-                         AtLeast("max_keyframes", max_keyframes, 5));
+  const Status s =
+      First(Positive("min_parallax_px", min_parallax_px), AtLeast("min_tracked_features", min_tracked_features, 0),
+            Positive("max_interval_s", max_interval_s), AtLeast("min_keyframes", min_keyframes, 5),
+            AtLeast("max_keyframes", max_keyframes, 5));
   if (!s.ok()) return s;
   if (max_keyframes < min_keyframes) {
     return Status::Error("max_keyframes (" + std::to_string(max_keyframes) + ") must be >= min_keyframes (" +
@@ -103,14 +104,13 @@ Status KeyframeOptions::Validate() const {
 }
 
 Status SfmOptions::Validate() const {
-  return First(AtLeast("min_common_features", min_common_features, 8),
-               Positive("min_pair_parallax_px", min_pair_parallax_px),
-               Positive("ransac_threshold_px", ransac_threshold_px), InOpenUnit("ransac_confidence", ransac_confidence),
-               Positive("min_triangulation_angle_deg", min_triangulation_angle_deg),
-               Positive("max_reprojection_error_px", max_reprojection_error_px),
-               AtLeast("min_pnp_inliers", min_pnp_inliers, 6),
-               AtLeast("bundle_adjustment_iterations", bundle_adjustment_iterations, 0),
-               AtLeast("max_tracks_per_keyframe", max_tracks_per_keyframe, 8));
+  return First(
+      AtLeast("min_common_features", min_common_features, 8), Positive("min_pair_parallax_px", min_pair_parallax_px),
+      Positive("ransac_threshold_px", ransac_threshold_px), InOpenUnit("ransac_confidence", ransac_confidence),
+      Positive("min_triangulation_angle_deg", min_triangulation_angle_deg),
+      Positive("max_reprojection_error_px", max_reprojection_error_px), AtLeast("min_pnp_inliers", min_pnp_inliers, 6),
+      AtLeast("bundle_adjustment_iterations", bundle_adjustment_iterations, 0),
+      AtLeast("max_tracks_per_keyframe", max_tracks_per_keyframe, 8));
 }
 
 Status GyroAlignmentOptions::Validate() const {
@@ -127,34 +127,32 @@ Status GyroAlignmentOptions::Validate() const {
 }
 
 Status InertialAlignmentOptions::Validate() const {
-  return First(Positive("gravity_magnitude", gravity_magnitude),
-               Positive("max_gravity_magnitude_error", max_gravity_magnitude_error),
-               Positive("huber_threshold", huber_threshold), AtLeast("reweighting_iterations", reweighting_iterations, 0),
-               AtLeast("refinement_iterations", refinement_iterations, 1),
-               Positive("max_translation_sigma_m", max_translation_sigma_m),
-               Positive("max_scale_relative_sigma", max_scale_relative_sigma),
-               Positive("max_accel_bias", max_accel_bias),
-               NonNegative("camera_position_sigma_relative", camera_position_sigma_relative),
-               NonNegative("accel_bias_prior_sigma", accel_bias_prior_sigma));
+  return First(
+      Positive("gravity_magnitude", gravity_magnitude),
+      Positive("max_gravity_magnitude_error", max_gravity_magnitude_error),
+      Positive("huber_threshold", huber_threshold), AtLeast("reweighting_iterations", reweighting_iterations, 0),
+      AtLeast("refinement_iterations", refinement_iterations, 1),
+      Positive("max_translation_sigma_m", max_translation_sigma_m),
+      Positive("max_scale_relative_sigma", max_scale_relative_sigma), Positive("max_accel_bias", max_accel_bias),
+      NonNegative("camera_position_sigma_relative", camera_position_sigma_relative),
+      NonNegative("accel_bias_prior_sigma", accel_bias_prior_sigma));
 }
 
 Status ConvergenceOptions::Validate() const {
-  const Status s = First(AtLeast("stable_attempts", stable_attempts, 1),
-                         Positive("max_rotation_change_deg", max_rotation_change_deg),
-                         Positive("max_translation_change_m", max_translation_change_m),
-                         Positive("max_td_change_s", max_td_change_s),
-                         Positive("max_scale_change_relative", max_scale_change_relative));
+  const Status s = First(
+      AtLeast("stable_attempts", stable_attempts, 1), Positive("max_rotation_change_deg", max_rotation_change_deg),
+      Positive("max_translation_change_m", max_translation_change_m), Positive("max_td_change_s", max_td_change_s),
+      Positive("max_scale_change_relative", max_scale_change_relative));
   if (!s.ok()) return s;
   if (!std::isfinite(max_data_time_s)) return Status::Error("max_data_time_s must be finite");
   return Status::Ok();
 }
 
 Status StaticStartOptions::Validate() const {
-  return First(Positive("window_s", window_s), Positive("max_gyro_std", max_gyro_std),
-               Positive("max_accel_std", max_accel_std), Positive("max_parallax_px", max_parallax_px),
-               Positive("gyro_bias_prior_sigma", gyro_bias_prior_sigma),
-               Positive("gravity_prior_sigma_rad", gravity_prior_sigma_rad),
-               Positive("prior_validity_s", prior_validity_s));
+  return First(
+      Positive("window_s", window_s), Positive("max_gyro_std", max_gyro_std), Positive("max_accel_std", max_accel_std),
+      Positive("max_parallax_px", max_parallax_px), Positive("gyro_bias_prior_sigma", gyro_bias_prior_sigma),
+      Positive("gravity_prior_sigma_rad", gravity_prior_sigma_rad), Positive("prior_validity_s", prior_validity_s));
 }
 
 Status InitializerOptions::Validate() const {

@@ -5,9 +5,9 @@
 #include <optional>
 #include <string>
 
-#include <Eigen/Eigenvalues>
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
+#include <Eigen/Eigenvalues>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
@@ -54,7 +54,8 @@ Tracks CollectTracks(const std::vector<TrackedFrame>& keyframes, int quota) {
   Tracks kept;
   for (const auto& [negative_length, id] : by_length) {
     std::vector<Observation>& obs = tracks[id];
-    const bool needed = std::any_of(obs.begin(), obs.end(), [&](const Observation& o) { return counts[o.keyframe] < quota; });
+    const bool needed =
+        std::any_of(obs.begin(), obs.end(), [&](const Observation& o) { return counts[o.keyframe] < quota; });
     if (!needed) continue;
     for (const Observation& o : obs) ++counts[o.keyframe];
     kept[id] = std::move(obs);
@@ -89,8 +90,8 @@ PairMatches Matches(const Tracks& tracks, int ka, int kb, double focal) {
 // Linear multi-view triangulation; nullopt when the point is behind a camera, seen under too small
 // an angle, or reprojects badly.
 std::optional<Eigen::Vector3d> Triangulate(const std::vector<Observation>& obs,
-                                           const std::vector<std::optional<CameraFromC0>>& poses,
-                                           double min_angle_rad, double max_error) {
+                                           const std::vector<std::optional<CameraFromC0>>& poses, double min_angle_rad,
+                                           double max_error) {
   std::vector<const Observation*> used;
   for (const Observation& o : obs) {
     if (poses[o.keyframe]) used.push_back(&o);
@@ -130,9 +131,8 @@ std::optional<Eigen::Vector3d> Triangulate(const std::vector<Observation>& obs,
 
 // Tracks not triangulated yet; with `new_keyframe` >= 0 only those it sees (the others cannot have
 // gained a view).
-void TriangulateAll(const Tracks& tracks, const std::vector<std::optional<CameraFromC0>>& poses,
-                    double min_angle_rad, double max_error, std::map<FeatureId, Eigen::Vector3d>* points,
-                    int new_keyframe = -1) {
+void TriangulateAll(const Tracks& tracks, const std::vector<std::optional<CameraFromC0>>& poses, double min_angle_rad,
+                    double max_error, std::map<FeatureId, Eigen::Vector3d>* points, int new_keyframe = -1) {
   for (const auto& [id, obs] : tracks) {
     if (points->count(id) != 0) continue;
     if (new_keyframe >= 0 &&
@@ -226,8 +226,8 @@ std::optional<CameraFromC0> RelativePose(const Tracks& tracks, const PairMatches
   const cv::Mat K = cv::Mat::eye(3, 3, CV_64F);
   std::vector<CameraFromC0> hypotheses;
   cv::Mat mask;
-  const cv::Mat E = cv::findEssentialMat(m.a, m.b, K, cv::RANSAC, options.ransac_confidence, threshold,
-                                         kRansacIterations, mask);
+  const cv::Mat E =
+      cv::findEssentialMat(m.a, m.b, K, cv::RANSAC, options.ransac_confidence, threshold, kRansacIterations, mask);
   if (E.rows == 3 && E.cols == 3) {
     cv::Mat R1, R2, t;
     cv::decomposeEssentialMat(E, R1, R2, t);
@@ -236,8 +236,8 @@ std::optional<CameraFromC0> RelativePose(const Tracks& tracks, const PairMatches
       hypotheses.push_back(FromCv(R, -t));
     }
   }
-  const cv::Mat H = cv::findHomography(m.a, m.b, cv::RANSAC, threshold, cv::noArray(), kRansacIterations,
-                                       options.ransac_confidence);
+  const cv::Mat H =
+      cv::findHomography(m.a, m.b, cv::RANSAC, threshold, cv::noArray(), kRansacIterations, options.ransac_confidence);
   if (!H.empty()) {
     std::vector<cv::Mat> Rs, ts, normals;
     cv::decomposeHomographyMat(H, K, Rs, ts, normals);
@@ -307,8 +307,8 @@ void BundleAdjust(const Tracks& tracks, std::vector<CameraFromC0>& poses, std::m
     for (const Observation& o : tracks.at(id)) {
       problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::ReprojectionError, 2, 4, 3, 3>(
                                    new internal::ReprojectionError(o.xy, 1.0)),
-                               new ceres::HuberLoss(huber), params[o.keyframe].data(),
-                               params[o.keyframe].data() + 4, p.data());
+                               new ceres::HuberLoss(huber), params[o.keyframe].data(), params[o.keyframe].data() + 4,
+                               p.data());
     }
   }
   for (size_t k = 0; k < poses.size(); ++k) {
@@ -385,7 +385,8 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
   }
   for (const auto& [parallax, k] : candidates) {
     const PairMatches m = Matches(tracks, 0, k, focal_length_px);
-    const std::optional<CameraFromC0> relative = RelativePose(tracks, m, k, n, threshold, max_error, min_angle, options);
+    const std::optional<CameraFromC0> relative =
+        RelativePose(tracks, m, k, n, threshold, max_error, min_angle, options);
     if (!relative) continue;
     poses[0] = CameraFromC0();
     poses[k] = *relative;
@@ -409,8 +410,7 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
     return fail(InitFailure::kSfmFailed, "no keyframe pair gave a five-point solution with enough triangulated points");
   }
   // Two-view bundle adjustment: PnP relies on these points.
-  BundleAdjustPosed(tracks, poses, result.points_c0, threshold,
-                    options.bundle_adjustment_iterations);
+  BundleAdjustPosed(tracks, poses, result.points_c0, threshold, options.bundle_adjustment_iterations);
 
   // Register the others, walking away from the reference pair.
   std::vector<int> order;
@@ -461,7 +461,8 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
   result.reprojection_rms_px = focal_length_px * std::sqrt(sum_sq / count);
 
   // Unit baseline for the reference pair.
-  const double baseline = (solved[result.reference_keyframe].q.conjugate() * solved[result.reference_keyframe].t).norm();
+  const double baseline =
+      (solved[result.reference_keyframe].q.conjugate() * solved[result.reference_keyframe].t).norm();
   if (!(baseline > 0.0)) return fail(InitFailure::kSfmFailed, "degenerate reference baseline");
   for (auto& [id, p] : result.points_c0) p /= baseline;
   result.keyframes.resize(n);

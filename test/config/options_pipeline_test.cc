@@ -94,11 +94,13 @@ TEST(OptionsPipeline, ImuNoiseScaleMultipliesTheSensorDensities) {
 }
 
 TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesAndInertialGates) {
-  const StatusOr<PipelineOptions> preset = LoadPipelineOptions(std::string(VIO_CONFIGS_DIR) + "/euroc_mono_real_imu.yaml");
+  const StatusOr<PipelineOptions> preset =
+      LoadPipelineOptions(std::string(VIO_CONFIGS_DIR) + "/euroc_mono_real_imu.yaml");
   ASSERT_TRUE(preset.ok()) << preset.status().message();
   EXPECT_GT(preset->imu_noise_scale.accel_noise_density, 1.0);
   EXPECT_GT(preset->imu_noise_scale.gyro_noise_density, 1.0);
-  EXPECT_GT(preset->initializer.inertial.max_translation_sigma_m, PipelineOptions().initializer.inertial.max_translation_sigma_m);
+  EXPECT_GT(preset->initializer.inertial.max_translation_sigma_m,
+            PipelineOptions().initializer.inertial.max_translation_sigma_m);
   PipelineOptions same = *preset;
   EXPECT_LT(preset->initializer.keyframes.min_parallax_px, PipelineOptions().initializer.keyframes.min_parallax_px);
   same.imu_noise_scale = PipelineOptions().imu_noise_scale;

@@ -42,7 +42,9 @@ std::unique_ptr<CameraModel> MakeCamera(CameraModelType type, int width, int hei
 std::unique_ptr<CameraModel> EurocCam0() {
   return MakeCamera(CameraModelType::kPinholeRadtan, 752, 480, EurocCam0Params());
 }
-std::unique_ptr<CameraModel> Fisheye() { return MakeCamera(CameraModelType::kKannalaBrandt, 512, 512, FisheyeParams()); }
+std::unique_ptr<CameraModel> Fisheye() {
+  return MakeCamera(CameraModelType::kKannalaBrandt, 512, 512, FisheyeParams());
+}
 
 double AngleBetween(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b));
@@ -198,7 +200,8 @@ TEST(CameraTest, ProjectThenUnprojectRecoversTheBearing) {
     for (int i = 0; i < 2000; ++i) {
       const double theta = angle(rng);
       const double phi = azimuth(rng);
-      const Eigen::Vector3d direction(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+      const Eigen::Vector3d direction(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                                      std::cos(theta));
       Eigen::Vector2d uv;
       ASSERT_TRUE(camera->Project(2.5 * direction, &uv));
       Eigen::Vector3d bearing;

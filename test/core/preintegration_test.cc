@@ -6,11 +6,11 @@
 #include <utility>
 #include <vector>
 
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "vio/core/imu.h"
 #include "vio/core/so3.h"
@@ -29,9 +29,7 @@ struct Wave {
   double slope = 0.0;
   double Value(double t) const { return amplitude * std::sin(frequency * t + phase) + slope * t; }
   double Rate(double t) const { return amplitude * frequency * std::cos(frequency * t + phase) + slope; }
-  double Acceleration(double t) const {
-    return -amplitude * frequency * frequency * std::sin(frequency * t + phase);
-  }
+  double Acceleration(double t) const { return -amplitude * frequency * frequency * std::sin(frequency * t + phase); }
 };
 
 // Smooth body motion in world with rotation on all axes: R_w_b = Rz(yaw) Ry(pitch) Rx(roll).
@@ -177,8 +175,7 @@ TEST(ImuPreintegration, InterpolatesBoundariesBetweenSamples) {
   const double period = 1.0 / kFineRateHz;
   const ImuPreintegration short_interval = MustCreate(imu, 0.5 + 0.2 * period, 0.5 + 0.7 * period, kTrueBg, kTrueBa);
   ASSERT_EQ(short_interval.samples().size(), 2u);
-  EXPECT_TRUE(short_interval.samples()[1].gyro.isApprox(
-      InterpolateImu(imu[400], imu[401], 0.5 + 0.7 * period).gyro));
+  EXPECT_TRUE(short_interval.samples()[1].gyro.isApprox(InterpolateImu(imu[400], imu[401], 0.5 + 0.7 * period).gyro));
 }
 
 // Monte Carlo over noisy IMU realisations (white noise and bias random walk) against the
@@ -278,7 +275,9 @@ TEST(ImuPreintegration, BiasJacobiansMatchNumericDifferentiation) {
   Eigen::Matrix<double, 9, 6> numeric;
   for (int i = 0; i < 6; ++i) numeric.col(i) = NumericBiasDerivative(pre, i, 1e-5);
   EXPECT_LT((analytic - numeric).cwiseAbs().maxCoeff(), 1e-8 * analytic.cwiseAbs().maxCoeff())
-      << "analytic\n" << analytic << "\nnumeric\n" << numeric;
+      << "analytic\n"
+      << analytic << "\nnumeric\n"
+      << numeric;
 }
 
 TEST(ImuPreintegration, FirstOrderCorrectionApproximatesReintegration) {

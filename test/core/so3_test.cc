@@ -16,9 +16,9 @@ constexpr double kPi = 3.14159265358979323846;
 // Angles that exercise every branch: exact zero, the Taylor regions, the series/closed-form
 // switch points (0.25 and 1.0 rad), and the neighbourhood of pi.
 const std::vector<double>& TestAngles() {
-  static const std::vector<double> angles = {0.0,  1e-12, 1e-9, 1e-6, 1e-4,    1e-2,    0.25 - 1e-9,
-                                             0.25 + 1e-9, 0.5, 1.0 - 1e-9, 1.0 + 1e-9, 2.0, 3.0,
-                                             kPi - 1e-3,  kPi - 1e-6};
+  static const std::vector<double> angles = {0.0,        1e-12,       1e-9,        1e-6,       1e-4,
+                                             1e-2,       0.25 - 1e-9, 0.25 + 1e-9, 0.5,        1.0 - 1e-9,
+                                             1.0 + 1e-9, 2.0,         3.0,         kPi - 1e-3, kPi - 1e-6};
   return angles;
 }
 
@@ -138,12 +138,8 @@ TEST_F(So3Test, JacobiansMatchNumericDifferentiation) {
       ExpectMatrixNear(so3::RightJacobian(phi), test::NumericJacobian(right, zero), 1e-8);
       ExpectMatrixNear(so3::LeftJacobian(phi), test::NumericJacobian(left, zero), 1e-8);
       // Log(R Exp(d)) = phi + Jr^-1 d: the inverse is the Jacobian of Log.
-      const auto log_right = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
-        return so3::Log(R * so3::Exp(d));
-      };
-      const auto log_left = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd {
-        return so3::Log(so3::Exp(d) * R);
-      };
+      const auto log_right = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd { return so3::Log(R * so3::Exp(d)); };
+      const auto log_left = [&](const Eigen::VectorXd& d) -> Eigen::VectorXd { return so3::Log(so3::Exp(d) * R); };
       if (theta < 3.0) {  // away from pi, where Log(R Exp(d)) would wrap around for some d
         ExpectMatrixNear(so3::RightJacobianInverse(phi), test::NumericJacobian(log_right, zero), 1e-8);
         ExpectMatrixNear(so3::LeftJacobianInverse(phi), test::NumericJacobian(log_left, zero), 1e-8);

@@ -21,9 +21,8 @@ TEST(Json, WritesNestedStructuresInInsertionOrder) {
   json.Set("position", Json::Array({1.0, -2.5, 0.0}));
   json.Set("empty", Json::Array()).Set("nested", Json::Object().Set("a", Json::Array().Append("x").Append(1)));
   json.Set("count", 4);  // replaces in place
-  EXPECT_EQ(json.Dump(0),
-            R"({"name":"run","count":4,"ok":true,"none":null,"position":[1,-2.5,0],"empty":[],)"
-            R"("nested":{"a":["x",1]}})");
+  EXPECT_EQ(json.Dump(0), R"({"name":"run","count":4,"ok":true,"none":null,"position":[1,-2.5,0],"empty":[],)"
+                          R"("nested":{"a":["x",1]}})");
   EXPECT_EQ(Json::Object().Set("a", Json::Array({1.0})).Dump(2), "{\n  \"a\": [\n    1\n  ]\n}");
   ASSERT_NE(json.Find("ok"), nullptr);
   EXPECT_EQ(json.Find("ok")->type(), Json::Type::kBool);
@@ -32,7 +31,8 @@ TEST(Json, WritesNestedStructuresInInsertionOrder) {
 }
 
 TEST(Json, EscapesStrings) {
-  EXPECT_EQ(Json("a\"b\\c\nd\te\x01 f/\xc3\xa9").Dump(), R"("a\"b\\c\nd\te\u0001 f/)" "\xc3\xa9\"");
+  EXPECT_EQ(Json("a\"b\\c\nd\te\x01 f/\xc3\xa9").Dump(), R"("a\"b\\c\nd\te\u0001 f/)"
+                                                         "\xc3\xa9\"");
   EXPECT_EQ(Json::Object().Set("k\"ey", 1).Dump(0), R"({"k\"ey":1})");
 }
 

@@ -32,8 +32,8 @@ inline io::Trajectory MakeStraightTrajectory(int poses, double speed, TimestampN
   io::Trajectory trajectory;
   for (int i = 0; i < poses; ++i) {
     const TimestampNs t_ns = i * step_ns;
-    trajectory.push_back({t_ns, Pose(Eigen::Quaterniond::Identity(),
-                                     Eigen::Vector3d(speed * NsToSeconds(t_ns), 0.0, 0.0))});
+    trajectory.push_back(
+        {t_ns, Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(speed * NsToSeconds(t_ns), 0.0, 0.0))});
   }
   return trajectory;
 }

@@ -90,8 +90,8 @@ TEST(ComputeRpe, ConstantYawDriftGivesRotationErrorProportionalToLength) {
   io::Trajectory est = gt;
   for (io::StampedPose& pose : est) {
     const double t = NsToSeconds(pose.t_ns);
-    pose.T_w_b = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(kRateRadPerS * t, Eigen::Vector3d::UnitZ())),
-                      pose.T_w_b.p());
+    pose.T_w_b =
+        Pose(Eigen::Quaterniond(Eigen::AngleAxisd(kRateRadPerS * t, Eigen::Vector3d::UnitZ())), pose.T_w_b.p());
   }
   RpeOptions options;
   options.max_length_mismatch = 0.003;
@@ -165,9 +165,9 @@ TEST(ComputeRpe, MatchesTheLiteralRpgSearch) {
   io::Trajectory est = gt;
   for (size_t i = 0; i < est.size(); ++i) {
     const double s = 1e-3 * static_cast<double>(i);
-    est[i].T_w_b = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(s, Eigen::Vector3d(1, 2, 3).normalized())) *
-                            est[i].T_w_b.q(),
-                        est[i].T_w_b.p() * (1.0 + 0.1 * s) + Eigen::Vector3d(0.0, s, 0.0));
+    est[i].T_w_b =
+        Pose(Eigen::Quaterniond(Eigen::AngleAxisd(s, Eigen::Vector3d(1, 2, 3).normalized())) * est[i].T_w_b.q(),
+             est[i].T_w_b.p() * (1.0 + 0.1 * s) + Eigen::Vector3d(0.0, s, 0.0));
   }
   RpeOptions options;
   options.lengths_m = {0.7, 3.0, 9.5};

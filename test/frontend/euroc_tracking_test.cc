@@ -74,9 +74,7 @@ SequenceResult RunCamera(int camera_index) {
 
 class EurocTracking : public ::testing::TestWithParam<int> {
  protected:
-  void SetUp() override {
-    VIO_SKIP_WITHOUT_SHARED_DATA();
-  }
+  void SetUp() override { VIO_SKIP_WITHOUT_SHARED_DATA(); }
 };
 
 TEST_P(EurocTracking, TracksAreLongCleanAndAgreeWithGroundtruth) {
@@ -101,12 +99,13 @@ TEST_P(EurocTracking, TracksAreLongCleanAndAgreeWithGroundtruth) {
   EXPECT_LT(*s.baseline_m_median, 2e-3);
   // The groundtruth rotation explains the motion better than no rotation at all.
   EXPECT_LT(*s.rotation_only_error_px_median, r.identity_rotation_error_px_median);
-  std::printf("cam%d: %d frames, %.1f features/frame, track length mean %.1f median %.1f, ransac reject %.4f, "
-              "fb reject %.4f, epipolar median %.3f px p95 %.3f px, rotation-only median %.3f px (identity %.3f), "
-              "baseline median %.2e m\n",
-              GetParam(), s.frames, s.features_per_frame_mean, s.track_length_mean, s.track_length_median,
-              s.ransac_reject_ratio, s.fb_reject_ratio, *s.epipolar_error_px_median, s.epipolar_error_px_p95.value_or(-1),
-              *s.rotation_only_error_px_median, r.identity_rotation_error_px_median, *s.baseline_m_median);
+  std::printf(
+      "cam%d: %d frames, %.1f features/frame, track length mean %.1f median %.1f, ransac reject %.4f, "
+      "fb reject %.4f, epipolar median %.3f px p95 %.3f px, rotation-only median %.3f px (identity %.3f), "
+      "baseline median %.2e m\n",
+      GetParam(), s.frames, s.features_per_frame_mean, s.track_length_mean, s.track_length_median,
+      s.ransac_reject_ratio, s.fb_reject_ratio, *s.epipolar_error_px_median, s.epipolar_error_px_p95.value_or(-1),
+      *s.rotation_only_error_px_median, r.identity_rotation_error_px_median, *s.baseline_m_median);
   RecordProperty("features_per_frame_mean", std::to_string(s.features_per_frame_mean));
   RecordProperty("track_length_median", std::to_string(s.track_length_median));
   RecordProperty("epipolar_error_px_median", std::to_string(*s.epipolar_error_px_median));
@@ -114,7 +113,9 @@ TEST_P(EurocTracking, TracksAreLongCleanAndAgreeWithGroundtruth) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cameras, EurocTracking, ::testing::Values(0, 1),
-                         [](const ::testing::TestParamInfo<int>& param) { return "cam" + std::to_string(param.param); });
+                         [](const ::testing::TestParamInfo<int>& param) {
+                           return "cam" + std::to_string(param.param);
+                         });
 
 }  // namespace
 }  // namespace vio

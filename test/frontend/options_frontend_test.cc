@@ -67,6 +67,5 @@ TEST(OptionsFrontend, ErrorsNameKeyAndLine) {
   EXPECT_NE(invalid.status().message().find("window_size_px"), std::string::npos) << invalid.status().message();
 }
 
-
 }  // namespace
 }  // namespace vio::io

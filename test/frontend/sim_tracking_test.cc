@@ -95,10 +95,10 @@ void ExpectAccurate(const SimResult& r) {
   const double step_max = Percentile(r.step_errors_px, 1.0);
   const double median = Percentile(r.errors_px, 0.5);
   const double p95 = Percentile(r.errors_px, 0.95);
-  std::printf("sim tracking: %d frames, %.1f features/frame; per-frame step error median %.3f px, p95 %.3f px, "
-              "max %.3f px; accumulated error median %.3f px, p95 %.3f px, max %.3f px\n",
-              r.frames, r.features_per_frame_mean, step_median, step_p95, step_max, median, p95,
-              Percentile(r.errors_px, 1.0));
+  std::printf(
+      "sim tracking: %d frames, %.1f features/frame; per-frame step error median %.3f px, p95 %.3f px, "
+      "max %.3f px; accumulated error median %.3f px, p95 %.3f px, max %.3f px\n",
+      r.frames, r.features_per_frame_mean, step_median, step_p95, step_max, median, p95, Percentile(r.errors_px, 1.0));
   EXPECT_LT(step_median, 0.2);
   EXPECT_LT(step_p95, 0.5);
   EXPECT_LT(step_max, 1.0);  // no jumps

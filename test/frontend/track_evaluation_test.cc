@@ -42,8 +42,7 @@ TEST(TrackEvaluation, EpipolarDistanceIsInvariantToBaselineScaleAndHandlesRotati
   EXPECT_NEAR(*EpipolarDistancePx(x_a, x_b, T_a_b, kFx, kFy), 0.0, 1e-9);
   const Eigen::Vector2d off = x_b + Eigen::Vector2d(0.003, -0.004);
   const Pose scaled(T_a_b.q(), 1e-4 * T_a_b.p());
-  EXPECT_NEAR(*EpipolarDistancePx(x_a, off, T_a_b, kFx, kFy), *EpipolarDistancePx(x_a, off, scaled, kFx, kFy),
-              1e-9);
+  EXPECT_NEAR(*EpipolarDistancePx(x_a, off, T_a_b, kFx, kFy), *EpipolarDistancePx(x_a, off, scaled, kFx, kFy), 1e-9);
   EXPECT_GT(*EpipolarDistancePx(x_a, off, T_a_b, kFx, kFy), 0.1);
 }
 
@@ -85,8 +84,11 @@ TEST(TrackEvaluation, SequenceStatsCountTracksOnceAndMatchById) {
   TrackedFrame f0 = MakeFrame(0.0, {{1, Normalized(p1)}, {2, Normalized(p2)}}, 1);
   // Frame 1: feature 2 is 0.01 (normalized) off its true position; feature 3 is new.
   const Pose T_c1_w = T_w_c1.Inverse();
-  TrackedFrame f1 = MakeFrame(0.05, {{1, Normalized(T_c1_w * p1)}, {2, Normalized(T_c1_w * p2) + Eigen::Vector2d(0, 0.01)},
-                                     {3, Eigen::Vector2d(0.1, 0.1)}}, 2);
+  TrackedFrame f1 = MakeFrame(0.05,
+                              {{1, Normalized(T_c1_w * p1)},
+                               {2, Normalized(T_c1_w * p2) + Eigen::Vector2d(0, 0.01)},
+                               {3, Eigen::Vector2d(0.1, 0.1)}},
+                              2);
   f1.features.back().track_length = 1;
   f1.stats.tracked = 2;
   f1.stats.rejected_ransac = 2;
@@ -109,7 +111,8 @@ TEST(Parallax, MatchesByIdAndCompensatesRotation) {
   const Eigen::Quaterniond R_older_newer = so3::ExpQuaternion(Eigen::Vector3d(0.0, 0.03, 0.0));
   const Eigen::Vector3d p(0.2, 0.1, 1.0);
   TrackedFrame older = MakeFrame(0.0, {{4, Normalized(p)}, {7, Eigen::Vector2d(0.0, 0.0)}}, 1);
-  TrackedFrame newer = MakeFrame(0.1, {{4, Normalized(R_older_newer.conjugate() * p)}, {9, Eigen::Vector2d(0.3, 0.3)}}, 2);
+  TrackedFrame newer =
+      MakeFrame(0.1, {{4, Normalized(R_older_newer.conjugate() * p)}, {9, Eigen::Vector2d(0.3, 0.3)}}, 2);
   const ParallaxResult raw = ComputeParallax(older, newer);
   EXPECT_EQ(raw.num_common, 1);
   EXPECT_GT(raw.mean_normalized, 0.02);

@@ -17,9 +17,9 @@
 #include <utility>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <gtest/gtest.h>
 
 #include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
@@ -91,9 +91,9 @@ class SpecTrajectory final : public sim::Trajectory {
     const Eigen::Matrix3d Rx = Eigen::AngleAxisd(angle.x(), Eigen::Vector3d::UnitX()).toRotationMatrix();
     const Eigen::Matrix3d Ry = Eigen::AngleAxisd(angle.y(), Eigen::Vector3d::UnitY()).toRotationMatrix();
     const Eigen::Matrix3d Rz = Eigen::AngleAxisd(angle.z(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    s.omega_b = Rx.transpose() * (Ry.transpose() * Eigen::Vector3d(0.0, 0.0, rate.z()) +
-                                  Eigen::Vector3d(0.0, rate.y(), 0.0)) +
-                Eigen::Vector3d(rate.x(), 0.0, 0.0);
+    s.omega_b =
+        Rx.transpose() * (Ry.transpose() * Eigen::Vector3d(0.0, 0.0, rate.z()) + Eigen::Vector3d(0.0, rate.y(), 0.0)) +
+        Eigen::Vector3d(rate.x(), 0.0, 0.0);
     s.T_w_b = Pose(Eigen::Matrix3d(Rz * Ry * Rx), p);
     return s;
   }
@@ -103,7 +103,7 @@ class SpecTrajectory final : public sim::Trajectory {
 };
 
 sim::SimulatedSequence Simulate(std::shared_ptr<const sim::Trajectory> trajectory, uint64_t seed,
-                               double pixel_noise_sigma = 1.0) {
+                                double pixel_noise_sigma = 1.0) {
   sim::Scenario scenario = sim::HuangCircleScenario(kTrueTd, seed);
   scenario.features.pixel_noise_sigma = pixel_noise_sigma;
   StatusOr<sim::SimulatedSequence> seq = sim::SimulateFeatures(scenario, std::move(trajectory));
@@ -199,8 +199,8 @@ std::string Describe(const RunOutcome& run) {
   const InitResult& r = run.result;
   std::string s = ToString(r.status) + " / " + ToString(r.reason) + " (mostly " + ToString(DominantReason(run)) +
                   ") after " + std::to_string(r.data_time_s) + " s, " + std::to_string(r.num_keyframes) + " kf, " +
-                  std::to_string(r.attempts) + " attempts, " + std::to_string(r.total_compute_ms) + " ms: " +
-                  r.message + "; reasons seen:";
+                  std::to_string(r.attempts) + " attempts, " + std::to_string(r.total_compute_ms) +
+                  " ms: " + r.message + "; reasons seen:";
   for (const auto& [reason, count] : run.reason_counts) s += " " + ToString(reason) + " x" + std::to_string(count);
   return s;
 }

@@ -5,9 +5,9 @@
 #include <random>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <gtest/gtest.h>
 
 #include "vio/core/parallax.h"
 #include "vio/core/se3.h"
@@ -90,10 +90,10 @@ TEST(ImageMotion, StillCameraUnderPixelNoiseShowsLittleMotion) {
 // rate: measured to within 0.3 px under 1 px noise.
 TEST(ImageMotion, RotationAndTranslationAreMeasuredUnderNoise) {
   const std::vector<Pose> motions = {
-      Pose(so3::ExpQuaternion(Eigen::Vector3d(0.006, 0.0, 0.0)), Eigen::Vector3d::Zero()),   // tilt, ~2.8 px
-      Pose(so3::ExpQuaternion(Eigen::Vector3d(0.0, 0.0, 0.015)), Eigen::Vector3d::Zero()),   // about the axis
-      Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.01, 0.0, 0.0)),                 // 1 cm sideways
-      Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.0, 0.0, 0.02)),                 // 2 cm towards the floor
+      Pose(so3::ExpQuaternion(Eigen::Vector3d(0.006, 0.0, 0.0)), Eigen::Vector3d::Zero()),  // tilt, ~2.8 px
+      Pose(so3::ExpQuaternion(Eigen::Vector3d(0.0, 0.0, 0.015)), Eigen::Vector3d::Zero()),  // about the axis
+      Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.01, 0.0, 0.0)),                // 1 cm sideways
+      Pose(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0.0, 0.0, 0.02)),                // 2 cm towards the floor
       Pose(so3::ExpQuaternion(Eigen::Vector3d(0.003, -0.004, 0.006)), Eigen::Vector3d(0.006, 0.008, -0.008)),
   };
   for (size_t i = 0; i < motions.size(); ++i) {

@@ -50,7 +50,10 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq, double start_s, con
       }
       ++next_imu;
     }
-    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, noisy ? sim::PixelSource::kNoisy : sim::PixelSource::kIdeal), buffer).ok());
+    EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera,
+                                                   noisy ? sim::PixelSource::kNoisy : sim::PixelSource::kIdeal),
+                               buffer)
+                    .ok());
     if (init->done()) break;
   }
   outcome.result = init->result();
@@ -114,12 +117,13 @@ HandOffErrors Errors(const sim::SimulatedSequence& seq, const InitResult& r, con
   // Against the initial biases: their random walk moves them by ~1e-4 rad/s and ~0.01 m/s^2 here.
   out.bg = (e.bg - seq.bg0).norm();
   out.ba = (e.ba - seq.ba0).norm();
-  std::printf("%s td %+.3f: %.2f s data, %d kf, %.1f ms (sfm %.1f, gyro %.1f, joint %.1f, lin %.1f, ref %.1f): "
-              "rot %.3f deg, td %.3f ms, p %.4f m, scale %.2f %%, g %.3f deg, bg %.4f, ba %.4f\n",
-              label, cam.td, r.data_time_s, r.num_keyframes, r.last_attempt_times.total_ms, r.last_attempt_times.sfm_ms,
-              r.last_attempt_times.gyro_ms, r.last_attempt_times.joint_ms, r.last_attempt_times.linear_ms,
-              r.last_attempt_times.refine_ms, out.rot_deg, out.td_ms, out.trans_m, out.scale_pct, out.gravity_deg,
-              out.bg, out.ba);
+  std::printf(
+      "%s td %+.3f: %.2f s data, %d kf, %.1f ms (sfm %.1f, gyro %.1f, joint %.1f, lin %.1f, ref %.1f): "
+      "rot %.3f deg, td %.3f ms, p %.4f m, scale %.2f %%, g %.3f deg, bg %.4f, ba %.4f\n",
+      label, cam.td, r.data_time_s, r.num_keyframes, r.last_attempt_times.total_ms, r.last_attempt_times.sfm_ms,
+      r.last_attempt_times.gyro_ms, r.last_attempt_times.joint_ms, r.last_attempt_times.linear_ms,
+      r.last_attempt_times.refine_ms, out.rot_deg, out.td_ms, out.trans_m, out.scale_pct, out.gravity_deg, out.bg,
+      out.ba);
   return out;
 }
 
@@ -172,10 +176,10 @@ std::string PipelineCaseName(const ::testing::TestParamInfo<PipelineCase>& param
   return test::TdSeedName(param_info.param.td, param_info.param.seed);
 }
 
-INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocol,
-                         ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}), PipelineCaseName);
-INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocolRealistic,
-                         ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}), PipelineCaseName);
+INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocol, ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}),
+                         PipelineCaseName);
+INSTANTIATE_TEST_SUITE_P(Sim, HuangProtocolRealistic, ::testing::Values(PipelineCase{0.05, 12}, PipelineCase{-0.1, 13}),
+                         PipelineCaseName);
 
 }  // namespace
 }  // namespace vio

@@ -20,7 +20,6 @@ StatusOr<InitializerOptions> Parse(const std::string& text) {
   return options;
 }
 
-
 TEST(InitializerOptionsYaml, SaveAndReload) {
   InitializerOptions options;
   options.extrinsic_mode = ExtrinsicMode::kInitialGuess;

@@ -140,11 +140,12 @@ TEST(VisualGyroRefinement, RemovesTheRotationDriftOfTheSfm) {
   const CameraCalibration& cam = seq.truth.cameras[0];
   const double rot_before = RotationErrorDeg(stage1.q_b_c, cam.T_b_c.q());
   const double rot_after = RotationErrorDeg(joint.q_b_c, cam.T_b_c.q());
-  std::printf("joint: %d iterations, rms %.3f px; camera rotations max %.3f -> %.3f deg, positions %.2f -> %.2f %%; "
-              "R_b_c %.3f -> %.3f deg, td error %.2f -> %.2f ms\n",
-              joint.iterations, joint.reprojection_rms_px, before.max_rot_deg, after.max_rot_deg,
-              100.0 * before.max_pos_rel, 100.0 * after.max_pos_rel, rot_before, rot_after,
-              1e3 * std::abs(stage1.td - cam.td), 1e3 * std::abs(joint.td - cam.td));
+  std::printf(
+      "joint: %d iterations, rms %.3f px; camera rotations max %.3f -> %.3f deg, positions %.2f -> %.2f %%; "
+      "R_b_c %.3f -> %.3f deg, td error %.2f -> %.2f ms\n",
+      joint.iterations, joint.reprojection_rms_px, before.max_rot_deg, after.max_rot_deg, 100.0 * before.max_pos_rel,
+      100.0 * after.max_pos_rel, rot_before, rot_after, 1e3 * std::abs(stage1.td - cam.td),
+      1e3 * std::abs(joint.td - cam.td));
   EXPECT_LT(after.max_rot_deg, 0.6 * before.max_rot_deg);
   EXPECT_LT(after.max_pos_rel, 0.5 * before.max_pos_rel);
   EXPECT_LT(std::abs(joint.td - cam.td), 3e-3);

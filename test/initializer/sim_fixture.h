@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-#include <gtest/gtest.h>
 
 #include "vio/core/so3.h"
 #include "vio/initializer/initializer.h"
@@ -58,8 +58,9 @@ inline std::vector<CameraKeyframe> TruthKeyframes(const sim::SimulatedSequence& 
     const bool first = keyframes.empty();
     CameraKeyframe kf;
     kf.t_cam = t;
-    kf.T_c0_c = first ? Pose() : Pose(T_c0_c.q() * so3::ExpQuaternion(rot_sigma * dphi),
-                                      sfm_scale * T_c0_c.p() + pos_sigma * dp);
+    kf.T_c0_c = first
+                    ? Pose()
+                    : Pose(T_c0_c.q() * so3::ExpQuaternion(rot_sigma * dphi), sfm_scale * T_c0_c.p() + pos_sigma * dp);
     keyframes.push_back(kf);
   }
   return keyframes;

@@ -51,19 +51,20 @@ TEST(GyroRotationFactor, AnalyticJacobiansMatchNumericDifferentiation) {
     for (int i = 0; i < 3; ++i) {
       const Eigen::Vector3d e = Eigen::Vector3d::Unit(i) * h;
       num_rot.col(i) = (EvaluateGyroRotationResidual(m, q * so3::ExpQuaternion(e), dtd, bg) -
-                        EvaluateGyroRotationResidual(m, q * so3::ExpQuaternion(-e), dtd, bg)) / (2 * h);
-      num_bg.col(i) = (EvaluateGyroRotationResidual(m, q, dtd, bg + e) -
-                       EvaluateGyroRotationResidual(m, q, dtd, bg - e)) / (2 * h);
+                        EvaluateGyroRotationResidual(m, q * so3::ExpQuaternion(-e), dtd, bg)) /
+                       (2 * h);
+      num_bg.col(i) =
+          (EvaluateGyroRotationResidual(m, q, dtd, bg + e) - EvaluateGyroRotationResidual(m, q, dtd, bg - e)) / (2 * h);
     }
-    const Eigen::Vector3d num_td = (EvaluateGyroRotationResidual(m, q, dtd + h, bg) -
-                                    EvaluateGyroRotationResidual(m, q, dtd - h, bg)) / (2 * h);
+    const Eigen::Vector3d num_td =
+        (EvaluateGyroRotationResidual(m, q, dtd + h, bg) - EvaluateGyroRotationResidual(m, q, dtd - h, bg)) / (2 * h);
     Eigen::Matrix3d num_camera;
     for (int i = 0; i < 3; ++i) {
       GyroRotationMeasurement plus = m, minus = m;
       plus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(Eigen::Vector3d::Unit(i) * h);
       minus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(-Eigen::Vector3d::Unit(i) * h);
-      num_camera.col(i) = (EvaluateGyroRotationResidual(plus, q, dtd, bg) -
-                           EvaluateGyroRotationResidual(minus, q, dtd, bg)) / (2 * h);
+      num_camera.col(i) =
+          (EvaluateGyroRotationResidual(plus, q, dtd, bg) - EvaluateGyroRotationResidual(minus, q, dtd, bg)) / (2 * h);
     }
     EXPECT_LT((num_camera - J.d_camera).norm(), 1e-6 * (1.0 + num_camera.norm())) << "trial " << trial;
     EXPECT_LT((num_rot - J.d_rotation).norm(), 1e-6 * (1.0 + num_rot.norm())) << "trial " << trial;
@@ -110,8 +111,8 @@ TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
     const VisualGyroRotationFactor factor(m, sqrt_info);
     auto random_q = [&]() { return so3::ExpQuaternion(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 2.0); };
     const Eigen::Quaterniond qi = random_q(), qj = random_q(), qbc = random_q();
-    double x[13] = {qi.x(), qi.y(), qi.z(), qi.w(), qj.x(), qj.y(), qj.z(), qj.w(), qbc.x(), qbc.y(), qbc.z(), qbc.w(),
-                    0.03 * u(rng)};
+    double x[13] = {qi.x(), qi.y(),  qi.z(),  qi.w(),  qj.x(),  qj.y(),       qj.z(),
+                    qj.w(), qbc.x(), qbc.y(), qbc.z(), qbc.w(), 0.03 * u(rng)};
     double bg[3] = {m.bg_lin.x() + 0.01, m.bg_lin.y() - 0.02, m.bg_lin.z()};
     auto evaluate = [&](const double* p0, const double* p1, const double* p2, const double* p3, const double* p4) {
       const double* params[5] = {p0, p1, p2, p3, p4};
@@ -143,9 +144,11 @@ TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
         p_plus[b] = plus;
         p_minus[b] = minus;
         numeric.col(i) = (evaluate(p_plus[0], p_plus[1], p_plus[2], x + 12, bg) -
-                          evaluate(p_minus[0], p_minus[1], p_minus[2], x + 12, bg)) / (2 * h);
+                          evaluate(p_minus[0], p_minus[1], p_minus[2], x + 12, bg)) /
+                         (2 * h);
       }
-      EXPECT_LT((J_amb * J_plus - numeric).norm(), 1e-6 * (1.0 + numeric.norm())) << "trial " << trial << " block " << b;
+      EXPECT_LT((J_amb * J_plus - numeric).norm(), 1e-6 * (1.0 + numeric.norm()))
+          << "trial " << trial << " block " << b;
     }
     double td_plus = x[12] + h, td_minus = x[12] - h;
     const Eigen::Vector3d num_td =
@@ -204,8 +207,8 @@ TEST(LinearRotation, RotationAboutOneAxisHasNoExcitation) {
 }
 
 /// Stages 2 and 3's input from stage 1's result and the keyframes' preintegrations (kept alive by the caller).
-InertialAlignmentInput AlignmentInput(const std::vector<CameraKeyframe>& kfs, const std::vector<ImuPreintegration>& pims,
-                                      const GyroAlignmentResult& g) {
+InertialAlignmentInput AlignmentInput(const std::vector<CameraKeyframe>& kfs,
+                                      const std::vector<ImuPreintegration>& pims, const GyroAlignmentResult& g) {
   InertialAlignmentInput input;
   input.keyframes = &kfs;
   input.preintegrations = &pims;
@@ -245,9 +248,8 @@ TEST_P(StagesOnTruePoses, RecoverCalibrationScaleAndGravity) {
   const double rot_err = RotationErrorDeg(g.q_b_c, cam.T_b_c.q());
   const double td_err_ms = std::abs(g.td - cam.td) * 1e3;
   const double bg_err = (g.bg - seq.bg0).norm();
-  std::printf("td %+.3f seed %lu: rot %.4f deg, td %.3f ms, bg %.5f rad/s, compensations %d, excitation %.2f\n",
-              c.td, static_cast<unsigned long>(c.seed), rot_err, td_err_ms, bg_err, g.td_compensations,
-              g.linear.excitation);
+  std::printf("td %+.3f seed %lu: rot %.4f deg, td %.3f ms, bg %.5f rad/s, compensations %d, excitation %.2f\n", c.td,
+              static_cast<unsigned long>(c.seed), rot_err, td_err_ms, bg_err, g.td_compensations, g.linear.excitation);
   EXPECT_LT(rot_err, 0.15);
   EXPECT_LT(td_err_ms, 1.5);
   EXPECT_LT(bg_err, 0.003);
@@ -299,7 +301,8 @@ TEST(StagesOnTruePoses, AccelBiasPriorPullsTheBiasToZero) {
   const std::vector<CameraKeyframe> kfs =
       test::TruthKeyframes(seq, start, 30, 6, sfm_scale, 0.02 * M_PI / 180.0, 0.001 * sfm_scale, 1);
   const ImuBuffer imu = ImuBuffer::FromSamples(seq.ImuSamples()).value();
-  const GyroAlignmentResult g = AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
+  const GyroAlignmentResult g =
+      AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
   ASSERT_EQ(g.failure, InitFailure::kNone) << g.message;
   StatusOr<std::vector<ImuPreintegration>> pims =
       PreintegrateKeyframes(kfs, imu, g.td, seq.truth.imu.noise, g.bg, Eigen::Vector3d::Zero());
@@ -325,8 +328,8 @@ TEST(StagesOnTruePoses, AccelBiasPriorPullsTheBiasToZero) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Huang, StagesOnTruePoses,
-                         ::testing::Values(StageCase{0.0, 1}, StageCase{0.05, 2}, StageCase{-0.1, 3},
-                                           StageCase{0.1, 4}, StageCase{-0.2, 5}),
+                         ::testing::Values(StageCase{0.0, 1}, StageCase{0.05, 2}, StageCase{-0.1, 3}, StageCase{0.1, 4},
+                                           StageCase{-0.2, 5}),
                          [](const ::testing::TestParamInfo<StageCase>& param_info) {
                            return test::TdSeedName(param_info.param.td, param_info.param.seed);
                          });
@@ -339,7 +342,8 @@ TEST(StagesOnTruePoses, ConstantOrientationGivesNotEnoughRotation) {
   std::vector<ImuSample> samples = seq.ImuSamples();
   for (ImuSample& s : samples) s.gyro = seq.bg0;
   const ImuBuffer imu = ImuBuffer::FromSamples(samples).value();
-  const GyroAlignmentResult g = AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
+  const GyroAlignmentResult g =
+      AlignGyroscope(kfs, imu, seq.truth.imu.noise, GyroAlignmentOptions(), GyroAlignmentGuess());
   EXPECT_EQ(g.failure, InitFailure::kNotEnoughRotation) << ToString(g.failure);
 }
 

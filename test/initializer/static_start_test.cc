@@ -84,9 +84,9 @@ TEST(StaticStart, EurocMicroReportsStaticAndPriors) {
   bg_true /= n;
   gravity_b_true.normalize();
   const double bg_err = (prior.bg - bg_true).norm();
-  const double g_err_deg =
-      std::atan2(prior.gravity_direction_b.cross(gravity_b_true).norm(), prior.gravity_direction_b.dot(gravity_b_true)) *
-      180.0 / M_PI;
+  const double g_err_deg = std::atan2(prior.gravity_direction_b.cross(gravity_b_true).norm(),
+                                      prior.gravity_direction_b.dot(gravity_b_true)) *
+                           180.0 / M_PI;
   std::printf("static %.2f s (%d samples): bg err %.5f rad/s (|bg| %.4f), gravity err %.3f deg\n", prior.duration_s,
               prior.num_samples, bg_err, bg_true.norm(), g_err_deg);
   // The platform is not perfectly still (2.2 deg/s peaks, 17 mm of path), so the mean gyro carries

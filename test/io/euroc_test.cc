@@ -28,7 +28,6 @@ void WriteFile(const std::string& path, const std::string& text) {
 
 std::string MicroRoot() { return test::SharedDataDir() + "/euroc_micro"; }
 
-
 // ---------------------------------------------------------------------------------------------
 // The real euroc_micro slice (numbers from /work/shared/data/README.md).
 
@@ -55,8 +54,8 @@ TEST(EurocReal, OpensMicroSliceWithCountsAndCalibration) {
   const ReadReport& report = dataset->report();
   EXPECT_EQ(report.rows_skipped, 4);
   ASSERT_EQ(report.problems.size(), 4u);
-  EXPECT_THAT(report.problems[0], AllOf(HasSubstr("cam1/data.csv:97: filename: image file missing"),
-                                        HasSubstr("1403715278012143104.png")));
+  EXPECT_THAT(report.problems[0],
+              AllOf(HasSubstr("cam1/data.csv:97: filename: image file missing"), HasSubstr("1403715278012143104.png")));
   EXPECT_THAT(report.problems[3], HasSubstr("cam1/data.csv:100: filename"));
 
   const RigCalibration& calib = dataset->calibration();
@@ -237,12 +236,12 @@ TEST_F(EurocBrokenFiles, LenientModeSkipsAndCountsBadRows) {
   const std::string path = dir_ + "/imu.csv";
   WriteFile(path, std::string(kImuHeader) +
                       "1000,0.1,0.2,0.3,1,2,3\n"
-                      "2000,0.1,x,0.3,1,2,3\n"       // not a number
-                      "2000,0.1,0.2,0.3,1,2,3\n"     // fine: line 3 was skipped
-                      "2000,0.1,0.2,0.3,1,2,3\n"     // duplicate
-                      "1500,0.1,0.2,0.3,1,2,3\n"     // out of order
-                      "3000,0.1,0.2,0.3,1,2\n"       // 6 columns
-                      "4000,0.1,0.2,0.3,1,2,inf\n"   // not finite
+                      "2000,0.1,x,0.3,1,2,3\n"      // not a number
+                      "2000,0.1,0.2,0.3,1,2,3\n"    // fine: line 3 was skipped
+                      "2000,0.1,0.2,0.3,1,2,3\n"    // duplicate
+                      "1500,0.1,0.2,0.3,1,2,3\n"    // out of order
+                      "3000,0.1,0.2,0.3,1,2\n"      // 6 columns
+                      "4000,0.1,0.2,0.3,1,2,inf\n"  // not finite
                       "5000,0.1,0.2,0.3,1,2,3\n");
   ReadReport report;
   auto imu = ReadImuCsv(path, ReadMode::kLenient, &report);
@@ -432,8 +431,9 @@ TEST_F(EurocSensorYaml, BadFieldsNameFileLineAndKey) {
 
 TEST_F(EurocSensorYaml, ImuYamlErrors) {
   const std::string path = dir_ + "/imu.yaml";
-  WriteFile(path, "%YAML:1.0\nsensor_type: imu\ngyroscope_noise_density: 1e-4\ngyroscope_random_walk: 1e-5\n"
-                  "accelerometer_noise_density: 0\naccelerometer_random_walk: 1e-3\n");
+  WriteFile(path,
+            "%YAML:1.0\nsensor_type: imu\ngyroscope_noise_density: 1e-4\ngyroscope_random_walk: 1e-5\n"
+            "accelerometer_noise_density: 0\naccelerometer_random_walk: 1e-3\n");
   auto imu = ReadImuSensorYaml(path);
   ASSERT_FALSE(imu.ok());
   EXPECT_EQ(imu.status().message(), path + ":5: accelerometer_noise_density: must be > 0, got 0");

@@ -135,8 +135,7 @@ TEST_F(TimeShift, RoundTripRestoresTheOriginalStamps) {
   auto back = EurocDataset::Open(dir_ + "/back");
   ASSERT_TRUE(back.ok()) << back.status().message();
   // Links of a shifted copy of a shifted copy still point at the original files.
-  EXPECT_EQ(fs::read_symlink(back->images(0).front().path),
-            fs::canonical(source_ + "/mav0/cam0/data/1000000000.png"));
+  EXPECT_EQ(fs::read_symlink(back->images(0).front().path), fs::canonical(source_ + "/mav0/cam0/data/1000000000.png"));
 }
 
 TEST_F(TimeShift, ShiftsOnlyTheChosenCamera) {

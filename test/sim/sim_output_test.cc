@@ -31,8 +31,9 @@ Scenario TinyScenario() {
     c.calibration.rate_hz = i == 0 ? 20.0 : 10.0;
     c.calibration.td = i == 0 ? 0.0371 : -0.0154;
     c.phase_s = i == 0 ? 0.0 : 0.013;
-    c.calibration.T_b_c = Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * i - 1.5, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
-                               Eigen::Vector3d(0.05, -0.02 * i, 0.01));
+    c.calibration.T_b_c =
+        Pose(Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * i - 1.5, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
+             Eigen::Vector3d(0.05, -0.02 * i, 0.01));
     s.cameras.push_back(c);
   }
   s.render.pixel_noise_sigma = 2.0;

@@ -95,8 +95,8 @@ TEST(SimRecordedImuTest, RenderedCameraMotionAgreesWithTheRealGyro) {
     errors_deg.push_back(so3::Log(rendered.conjugate() * IntegrateGyro(*seq, t0, t1)).norm() * kRadToDeg);
     // The same with the exposures read 10 ms off: must be clearly worse, or the check sees no td.
     constexpr TimestampNs kOffNs = 10'000'000;
-    errors_td_off_deg.push_back(
-        so3::Log(rendered.conjugate() * IntegrateGyro(*seq, t0 + kOffNs, t1 + kOffNs)).norm() * kRadToDeg);
+    errors_td_off_deg.push_back(so3::Log(rendered.conjugate() * IntegrateGyro(*seq, t0 + kOffNs, t1 + kOffNs)).norm() *
+                                kRadToDeg);
   }
   ASSERT_GT(errors_deg.size(), 150u);
   EXPECT_LT(Median(errors_deg), 0.1);
@@ -128,7 +128,8 @@ TEST(SimRecordedImuTest, ShortOrForeignImuIsAClearError) {
   // Ends 5 s into a 12 s span.
   std::vector<io::ImuRecord> short_imu(real.begin(), real.begin() + 200 * 7);
   ASSERT_TRUE(io::WriteImuCsv(dir + "/short.csv", short_imu).ok());
-  const StatusOr<SimulatedSequence> too_short = SimulateHybrid(V102Scenario(12.0), ImuFrom(dir + "/short.csv"), nullptr);
+  const StatusOr<SimulatedSequence> too_short =
+      SimulateHybrid(V102Scenario(12.0), ImuFrom(dir + "/short.csv"), nullptr);
   ASSERT_FALSE(too_short.ok());
   EXPECT_NE(too_short.status().message().find("covers"), std::string::npos) << too_short.status().message();
   EXPECT_NE(too_short.status().message().find("short.csv"), std::string::npos) << too_short.status().message();
@@ -137,14 +138,15 @@ TEST(SimRecordedImuTest, ShortOrForeignImuIsAClearError) {
   std::vector<io::ImuRecord> shifted = real;
   for (io::ImuRecord& r : shifted) r.t_ns += 500'000'000;
   ASSERT_TRUE(io::WriteImuCsv(dir + "/shifted.csv", shifted).ok());
-  const StatusOr<SimulatedSequence> foreign = SimulateHybrid(V102Scenario(12.0), ImuFrom(dir + "/shifted.csv"), nullptr);
+  const StatusOr<SimulatedSequence> foreign =
+      SimulateHybrid(V102Scenario(12.0), ImuFrom(dir + "/shifted.csv"), nullptr);
   ASSERT_FALSE(foreign.ok());
   EXPECT_NE(foreign.status().message().find("recorded along this groundtruth"), std::string::npos)
       << foreign.status().message();
 
   // Another sequence's IMU (V1_01) does not overlap V1_02's groundtruth at all.
-  const StatusOr<SimulatedSequence> other = SimulateHybrid(
-      V102Scenario(12.0), ImuFrom(test::SharedDataDir() + "/euroc_micro/mav0/imu0/data.csv"), nullptr);
+  const StatusOr<SimulatedSequence> other =
+      SimulateHybrid(V102Scenario(12.0), ImuFrom(test::SharedDataDir() + "/euroc_micro/mav0/imu0/data.csv"), nullptr);
   ASSERT_FALSE(other.ok());
   EXPECT_NE(other.status().message().find("overlap"), std::string::npos) << other.status().message();
 

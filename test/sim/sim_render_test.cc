@@ -33,7 +33,8 @@ Pose CameraFacingWallXMax() {
 
 TEST(SimRenderTest, FilteredTextureIsTheAreaAverage) {
   const Scene scene = SingleLevelRoom(0.25);
-  for (const Eigen::Vector2d& ab : {Eigen::Vector2d(1.23, 2.71), Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(0.51, 0.2)}) {
+  for (const Eigen::Vector2d& ab :
+       {Eigen::Vector2d(1.23, 2.71), Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(0.51, 0.2)}) {
     const double w = 0.1;  // < half a cell: exact box filter
     constexpr int n = 200;
     double sum = 0.0;
@@ -68,14 +69,16 @@ TEST(SimRenderTest, CellCornersAppearWhereTheCameraModelProjectsThem) {
     for (int j = 1; j * cell < face.size_b; ++j) {
       const double a = i * cell, b = j * cell;
       Eigen::Vector2d uv;
-      if (!model->Project(T_w_c.Inverse() * scene.FacePoint(kWallXMax, a, b), &uv) || !model->InImage(uv, 12.0)) continue;
+      if (!model->Project(T_w_c.Inverse() * scene.FacePoint(kWallXMax, a, b), &uv) || !model->InImage(uv, 12.0))
+        continue;
       // cornerSubPix is unbiased on saddle points (checkerboard-like junctions: opposite cells
       // alike, neighbours different) but not on general 4-grey junctions, so only those are used.
       const double h = cell / 2;
       const double c00 = scene.Intensity(kWallXMax, a - h, b - h, 0), c10 = scene.Intensity(kWallXMax, a + h, b - h, 0);
       const double c01 = scene.Intensity(kWallXMax, a - h, b + h, 0), c11 = scene.Intensity(kWallXMax, a + h, b + h, 0);
       if (std::abs(c00 - c11) > 25.0 || std::abs(c01 - c10) > 25.0 || std::abs(c00 - c01) < 60.0) continue;
-      std::vector<cv::Point2f> corner = {cv::Point2f(static_cast<float>(uv.x() + 0.8), static_cast<float>(uv.y() - 0.7))};
+      std::vector<cv::Point2f> corner = {
+          cv::Point2f(static_cast<float>(uv.x() + 0.8), static_cast<float>(uv.y() - 0.7))};
       cv::cornerSubPix(image, corner, cv::Size(5, 5), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 100, 1e-4));
       const double error = std::hypot(corner[0].x - uv.x(), corner[0].y - uv.y());

@@ -102,8 +102,8 @@ void ExpectPreintegrationReproducesPoses(const Trajectory& trajectory) {
   std::vector<ImuSample> samples;
   for (int k = 0; k * 0.005 <= trajectory.t_end(); ++k) samples.push_back(trajectory.IdealImu(k * 0.005));
   for (double t0 = 0.2; t0 + 1.0 < trajectory.t_end(); t0 += 2.3) {
-    const auto pre = ImuPreintegration::Create(samples, t0, t0 + 1.0, ImuNoise(), Eigen::Vector3d::Zero(),
-                                               Eigen::Vector3d::Zero());
+    const auto pre =
+        ImuPreintegration::Create(samples, t0, t0 + 1.0, ImuNoise(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
     ASSERT_TRUE(pre.ok()) << pre.status().message();
     const TrajectoryState s0 = trajectory.Evaluate(t0);
     const TrajectoryState s1 = trajectory.Evaluate(t0 + 1.0);

@@ -28,14 +28,14 @@
 namespace vio::estimator_bench {
 
 struct SimRunOptions {
-  double start_s = 1.0;               ///< camera-clock time of the first hand-off keyframe (s)
-  int handoff_keyframes = 10;         ///< keyframes handed over
-  int handoff_step = 2;               ///< every step-th camera frame is a hand-off keyframe
+  double start_s = 1.0;        ///< camera-clock time of the first hand-off keyframe (s)
+  int handoff_keyframes = 10;  ///< keyframes handed over
+  int handoff_step = 2;        ///< every step-th camera frame is a hand-off keyframe
   double extrinsic_rotation_error_deg = 2.0;
   double extrinsic_translation_error_m = 0.05;
-  double td_error_s = 0.02;           ///< td handed over = truth + this
-  double point_noise_m = 0.05;        ///< std per axis of the handed-over landmark positions
-  double bias_error_gyro = 0.0;       ///< rad/s per axis added to the true initial gyro bias
+  double td_error_s = 0.02;      ///< td handed over = truth + this
+  double point_noise_m = 0.05;   ///< std per axis of the handed-over landmark positions
+  double bias_error_gyro = 0.0;  ///< rad/s per axis added to the true initial gyro bias
   uint64_t seed = 7;
 };
 

@@ -98,7 +98,8 @@ int Main() {
   const InitEstimate handoff = estimator_bench::TruthHandoff(*seq, frames, run_options);
 
   std::ofstream csv(FLAGS_out + "/frames.csv");
-  csv << "t_cam,solve_ms,solve_cpu_ms,marginalization_ms,total_ms,iterations,landmarks,outliers,marginalization,td_err_ms,"
+  csv << "t_cam,solve_ms,solve_cpu_ms,marginalization_ms,total_ms,iterations,landmarks,outliers,marginalization,td_err_"
+         "ms,"
          "rot_err_deg,trans_err_m,pos_err_m,body_rot_err_deg\n";
   std::vector<double> rss_by_minute;
   double next_minute = handoff.keyframes.front().t_cam + 60.0;
@@ -108,8 +109,8 @@ int Main() {
   const estimator_bench::SimRun run =
       estimator_bench::RunEstimator(&*estimator, *seq, frames, handoff, [&](const estimator_bench::SimRunFrame& f) {
         const EstimatorFrameOutput& o = f.output;
-        csv << o.t_cam << ',' << o.solve_ms << ',' << o.solve_cpu_ms << ',' << o.marginalization_ms << ',' << o.total_ms << ','
-            << o.solver_iterations << ',' << o.num_landmarks << ',' << o.num_outliers_removed << ','
+        csv << o.t_cam << ',' << o.solve_ms << ',' << o.solve_cpu_ms << ',' << o.marginalization_ms << ',' << o.total_ms
+            << ',' << o.solver_iterations << ',' << o.num_landmarks << ',' << o.num_outliers_removed << ','
             << static_cast<int>(o.marginalization) << ',' << (o.td - td_true) * 1e3 << ','
             << estimator_bench::RotationErrorDeg(o.T_b_c, T_b_c_true) << ',' << (o.T_b_c.p() - T_b_c_true.p()).norm()
             << ',' << (o.T_w_b.p() - f.T_w_b_true.p()).norm() << ','

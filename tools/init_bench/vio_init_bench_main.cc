@@ -44,7 +44,8 @@ DEFINE_double(first_start_s, 0.0,
               "every --start_every_s)");
 DEFINE_double(window_s, 10.0, "data allowed per run (s); success must come within it");
 DEFINE_string(out, "", "output folder");
-DEFINE_string(config, "", "pipeline YAML (configs/euroc_mono.yaml): its frontend and initializer sections; empty = code defaults");
+DEFINE_string(config, "",
+              "pipeline YAML (configs/euroc_mono.yaml): its frontend and initializer sections; empty = code defaults");
 DEFINE_double(max_scale_err_pct, 5.0, "success: scale error below (%)");
 DEFINE_double(max_gravity_err_deg, 2.0, "success: gravity error below (deg)");
 DEFINE_double(max_rot_err_deg, 2.0, "success: extrinsic rotation error below (deg)");
@@ -257,7 +258,8 @@ int main(int argc, char** argv) {
   }
   std::filesystem::create_directories(FLAGS_out);
   std::vector<Row> rows;
-  const vio::StatusOr<std::vector<double>> shifts_ms = vio::io::ParseNumberList(FLAGS_time_shifts_ms, "--time_shifts_ms");
+  const vio::StatusOr<std::vector<double>> shifts_ms =
+      vio::io::ParseNumberList(FLAGS_time_shifts_ms, "--time_shifts_ms");
   if (!shifts_ms.ok()) {
     LOG(ERROR) << shifts_ms.status().message();
     return 2;
@@ -287,8 +289,10 @@ int main(int argc, char** argv) {
     for (const double shift_ms : *shifts_ms) {
       // Only starts with a whole window of data left: a run cut short by the end of the sequence
       // says nothing about the initializer.
-      for (double start = FLAGS_first_start_s; start + FLAGS_window_s <= duration + 1e-9; start += FLAGS_start_every_s) {
-        rows.push_back(RunOnce(*data, *tracked, *truth, config->initializer, config->imu_noise_scale, root, shift_ms * 1e-3, start));
+      for (double start = FLAGS_first_start_s; start + FLAGS_window_s <= duration + 1e-9;
+           start += FLAGS_start_every_s) {
+        rows.push_back(RunOnce(*data, *tracked, *truth, config->initializer, config->imu_noise_scale, root,
+                               shift_ms * 1e-3, start));
         const Row& r = rows.back();
         LOG(INFO) << root << " shift " << r.shift_ms << " ms start " << r.start_s << " s: " << r.reason
                   << (r.success ? " success" : "") << " after " << r.data_s << " s, " << r.attempts
@@ -304,11 +308,11 @@ int main(int argc, char** argv) {
   std::vector<const Row*> all;
   for (const Row& r : rows) {
     csv << r.dataset << ',' << r.shift_ms << ',' << r.start_s << ',' << (r.success ? 1 : 0) << ',' << r.reason << ','
-        << r.data_s << ',' << r.compute_ms << ',' << r.sfm_ms << ',' << r.gyro_ms << ',' << r.joint_ms << ',' << r.linear_ms << ','
-        << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms << ','
-        << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.bg_err_rad_s << ',' << r.ba_err_m_s2 << ','
-        << r.attempts << ',' << r.keyframes << ',' << r.rot_sigma_deg << ',' << r.td_sigma_ms << ','
-        << r.trans_sigma_m << '\n';
+        << r.data_s << ',' << r.compute_ms << ',' << r.sfm_ms << ',' << r.gyro_ms << ',' << r.joint_ms << ','
+        << r.linear_ms << ',' << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms
+        << ',' << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.bg_err_rad_s << ',' << r.ba_err_m_s2 << ','
+        << r.attempts << ',' << r.keyframes << ',' << r.rot_sigma_deg << ',' << r.td_sigma_ms << ',' << r.trans_sigma_m
+        << '\n';
     by_shift[r.shift_ms].push_back(&r);
     all.push_back(&r);
   }

@@ -96,9 +96,7 @@ StatusOr<vio::sim::CameraTruth> ReadTruth(const vio::io::EurocDataset& dataset, 
 }
 
 vio::io::Json Vector(const Eigen::Vector3d& v) { return vio::io::Json::Array({v.x(), v.y(), v.z()}); }
-vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) {
-  return vio::io::Json::Array({q.x(), q.y(), q.z(), q.w()});
-}
+vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) { return vio::io::Json::Array({q.x(), q.y(), q.z(), q.w()}); }
 
 Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments, vio::TimestampNs origin_ns) {
   std::ofstream out(path);
@@ -126,8 +124,8 @@ Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows
     const vio::PipelineFrameOutput& o = r.output;
     const bool solved = o.stage == vio::PipelineStage::kTracking && o.estimate;
     out << r.t_cam_ns << ',' << vio::ToString(o.stage) << ',' << o.num_features << ',' << o.times.frontend_ms << ','
-        << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << (solved ? o.estimate->solve_ms : 0.0)
-        << ',' << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << '\n';
+        << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << (solved ? o.estimate->solve_ms : 0.0) << ','
+        << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << '\n';
   }
   if (!out) return Status::Error(path + ": write failed");
   return Status::Ok();
@@ -212,8 +210,9 @@ class RunRecorder {
                     data_s, state.c_str(), o.estimate->td * 1e3, o.num_features, fps, data_s / std::max(1e-9, wall),
                     rss);
     } else {
-      std::snprintf(line, sizeof(line), "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB",
-                    data_s, state.c_str(), o.message.c_str(), o.num_features, fps, data_s / std::max(1e-9, wall), rss);
+      std::snprintf(line, sizeof(line),
+                    "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB", data_s,
+                    state.c_str(), o.message.c_str(), o.num_features, fps, data_s / std::max(1e-9, wall), rss);
     }
     LOG(INFO) << line;
     next_progress_t_ = o.t_cam + FLAGS_progress_every_s;
@@ -353,7 +352,8 @@ Status Run() {
   StatusOr<vio::io::EurocDataset> dataset = vio::io::EurocDataset::Open(FLAGS_dataset, open_options);
   if (!dataset.ok()) return dataset.status();
   for (const std::string& problem : dataset->report().problems) LOG(WARNING) << "dataset: " << problem;
-  if (dataset->imu().empty() || dataset->images(0).empty()) return Status::Error(FLAGS_dataset + ": no IMU or no cam0 images");
+  if (dataset->imu().empty() || dataset->images(0).empty())
+    return Status::Error(FLAGS_dataset + ": no IMU or no cam0 images");
 
   const double shift_s = FLAGS_time_shift_ms * 1e-3;
   StatusOr<vio::sim::CameraTruth> truth = ReadTruth(*dataset, FLAGS_dataset, shift_s);
@@ -463,13 +463,15 @@ Status Run() {
   vio::io::Json evaluation;
   if (!dataset->groundtruth().empty() && longest != nullptr) {
     vio::io::Trajectory groundtruth;
-    for (const vio::io::GroundTruthRecord& g : dataset->groundtruth()) groundtruth.push_back({g.t_ns, vio::Pose(g.q_w_b, g.p_w_b)});
+    for (const vio::io::GroundTruthRecord& g : dataset->groundtruth())
+      groundtruth.push_back({g.t_ns, vio::Pose(g.q_w_b, g.p_w_b)});
     const StatusOr<vio::eval::EvaluationResult> result =
         vio::eval::EvaluateTrajectory(groundtruth, longest->poses, vio::eval::EvaluationOptions());
     if (result.ok()) {
       evaluation = vio::eval::ToJson(*result);
       evaluation.Set("segment_poses", static_cast<int>(longest->poses.size()));
-      if (Status s = vio::io::WriteTum((out_dir / "trajectory_aligned.tum").string(), result->aligned_estimate); !s.ok()) {
+      if (Status s = vio::io::WriteTum((out_dir / "trajectory_aligned.tum").string(), result->aligned_estimate);
+          !s.ok()) {
         return s;
       }
       std::printf("%s", vio::eval::FormatReport(*result).c_str());

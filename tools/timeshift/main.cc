@@ -25,8 +25,7 @@ int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
 
   if (FLAGS_dataset.empty() || FLAGS_out.empty() || gflags::GetCommandLineFlagInfoOrDie("shift_ms").is_default) {
-    std::cerr << "vio_timeshift: --dataset, --out and --shift_ms are required\n"
-              << gflags::ProgramUsage() << "\n";
+    std::cerr << "vio_timeshift: --dataset, --out and --shift_ms are required\n" << gflags::ProgramUsage() << "\n";
     return 2;
   }
   if (FLAGS_overwrite) {

@@ -329,8 +329,8 @@ Status ValidateCameraInput(CameraModelType type, int width, int height, const Ei
   if (params.size() != kNumParams) {
     std::ostringstream expected;
     for (const char* name : names) expected << ' ' << name;
-    return Status::Error(prefix + "expects " + std::to_string(kNumParams) + " parameters (" +
-                         expected.str().substr(1) + "), got " + std::to_string(params.size()));
+    return Status::Error(prefix + "expects " + std::to_string(kNumParams) + " parameters (" + expected.str().substr(1) +
+                         "), got " + std::to_string(params.size()));
   }
   for (int i = 0; i < kNumParams; ++i) {
     if (!std::isfinite(params[i])) {
@@ -351,10 +351,8 @@ Status ValidateCameraInput(CameraModelType type, int width, int height, const Ei
 
 std::string ToString(CameraModelType type) {
   switch (type) {
-    case CameraModelType::kPinholeRadtan:
-      return "pinhole-radtan";
-    case CameraModelType::kKannalaBrandt:
-      return "kannala-brandt";
+    case CameraModelType::kPinholeRadtan: return "pinhole-radtan";
+    case CameraModelType::kKannalaBrandt: return "kannala-brandt";
   }
   LOG(FATAL) << "invalid CameraModelType " << static_cast<int>(type);
   return {};

@@ -26,7 +26,8 @@ double ImuNeededFrom(double oldest_t_cam, double td, double max_abs_td_s) {
 StatusOr<ImuBuffer> ImuBuffer::FromSamples(const std::vector<ImuSample>& samples) {
   ImuBuffer buffer;
   for (size_t i = 0; i < samples.size(); ++i) {
-    if (Status s = buffer.Add(samples[i]); !s.ok()) return Status::Error("sample " + std::to_string(i) + ": " + s.message());
+    if (Status s = buffer.Add(samples[i]); !s.ok())
+      return Status::Error("sample " + std::to_string(i) + ": " + s.message());
   }
   return buffer;
 }
@@ -44,14 +45,18 @@ Status ImuBuffer::Add(const ImuSample& sample) {
 }
 
 ImuBuffer::const_iterator ImuBuffer::FirstAtOrAfter(double t) const {
-  return std::lower_bound(samples_.begin(), samples_.end(), t, [](const ImuSample& s, double time) { return s.t < time; });
+  return std::lower_bound(samples_.begin(), samples_.end(), t,
+                          [](const ImuSample& s, double time) { return s.t < time; });
 }
 
 ImuBuffer::const_iterator ImuBuffer::After(double t) const {
-  return std::upper_bound(samples_.begin(), samples_.end(), t, [](double time, const ImuSample& s) { return time < s.t; });
+  return std::upper_bound(samples_.begin(), samples_.end(), t,
+                          [](double time, const ImuSample& s) { return time < s.t; });
 }
 
-bool ImuBuffer::Covers(double t) const { return !samples_.empty() && samples_.front().t <= t && samples_.back().t >= t; }
+bool ImuBuffer::Covers(double t) const {
+  return !samples_.empty() && samples_.front().t <= t && samples_.back().t >= t;
+}
 
 std::vector<ImuSample> ImuBuffer::Slice(double t0, double t1) const {
   auto first = After(t0);

@@ -73,8 +73,8 @@ inline double InverseJacobianCoefficient(double theta) {
   if (theta < kThreshold) {
     const double t2 = theta * theta;
     return 1.0 / 12.0 +
-           t2 * (1.0 / 720.0 +
-                 t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 + t2 * (1.0 / 47900160.0 + t2 * (691.0 / 1307674368000.0)))));
+           t2 * (1.0 / 720.0 + t2 * (1.0 / 30240.0 + t2 * (1.0 / 1209600.0 +
+                                                           t2 * (1.0 / 47900160.0 + t2 * (691.0 / 1307674368000.0)))));
   }
   const double half = 0.5 * theta;
   return (1.0 - half * std::cos(half) / std::sin(half)) / (theta * theta);

@@ -99,8 +99,8 @@ std::vector<ImuSample> SelectSamples(const std::vector<ImuSample>& samples, doub
 // step's end with respect to its start (A) and to the biases [dbg, dba] held over it (B).
 // Perturbations act on the right: dR -> dR Exp(dtheta), bg -> bg + dbg.
 struct MidpointStep {
-  Eigen::Quaterniond dq_step;     // rotation over the step
-  Eigen::Vector3d dv_increment;   // in the frame at t_begin
+  Eigen::Quaterniond dq_step;    // rotation over the step
+  Eigen::Vector3d dv_increment;  // in the frame at t_begin
   Eigen::Vector3d dp_increment;
   Matrix9d A = Matrix9d::Identity();
   Matrix96d B = Matrix96d::Zero();
@@ -187,8 +187,8 @@ void PropagateCovariance(const MidpointStep& step, const StepNoise& noise, Matri
 }  // namespace
 
 StatusOr<ImuPreintegration> ImuPreintegration::Create(const std::vector<ImuSample>& samples, double t_begin,
-                                                      double t_end, const ImuNoise& noise,
-                                                      const Eigen::Vector3d& bg, const Eigen::Vector3d& ba) {
+                                                      double t_end, const ImuNoise& noise, const Eigen::Vector3d& bg,
+                                                      const Eigen::Vector3d& ba) {
   if (const Status s = noise.Validate(); !s.ok()) return Status::Error("IMU preintegration noise: " + s.message());
   if (!bg.allFinite() || !ba.allFinite()) {
     return Status::Error("IMU preintegration: linearization biases are not finite");
@@ -255,8 +255,8 @@ void ImuPreintegration::Reintegrate(const Eigen::Vector3d& bg, const Eigen::Vect
   Integrate();
 }
 
-bool ImuPreintegration::ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
-                                            double gyro_threshold, double accel_threshold) {
+bool ImuPreintegration::ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba, double gyro_threshold,
+                                            double accel_threshold) {
   if ((bg - bg_).norm() <= gyro_threshold && (ba - ba_).norm() <= accel_threshold) return false;
   Reintegrate(bg, ba);
   return true;

@@ -39,8 +39,7 @@ Eigen::Matrix3d BarfootQ(const Vector6d& xi) {
   const Eigen::Matrix3d phi_rho = phi_hat * rho_hat;
   const Eigen::Matrix3d rho_phi = rho_hat * phi_hat;
   const Eigen::Matrix3d phi_rho_phi = phi_rho * phi_hat;
-  return 0.5 * rho_hat +
-         lie_internal::ThetaMinusSinOverTheta3(theta) * (phi_rho + rho_phi + phi_rho_phi) +
+  return 0.5 * rho_hat + lie_internal::ThetaMinusSinOverTheta3(theta) * (phi_rho + rho_phi + phi_rho_phi) +
          lie_internal::QCoefficient2(theta) * (phi_hat * phi_rho + rho_phi * phi_hat - 3.0 * phi_rho_phi) +
          lie_internal::QCoefficient3(theta) * (phi_rho_phi * phi_hat + phi_hat * phi_rho_phi);
 }

@@ -230,7 +230,8 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
 
 double VioPipeline::Impl::RequiredImuTime(double t_cam) const {
   if (tracking) return estimator->RequiredImuTime(t_cam);
-  const double td_bound = options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
+  const double td_bound =
+      options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
   return CameraToImuTime(t_cam, sensors.camera0().td) + td_bound;
 }
 
@@ -350,8 +351,8 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
   // Frames the initializer saw after its newest keyframe continue the estimator's window.
   for (const TrackedFrame* f : later) {
     if (StatusOr<EstimatorFrameOutput> r = estimator->AddFrame(*f, imu); !r.ok()) {
-      LOG(WARNING) << "hand-over: estimator rejected the frame at t_cam = " << SecondsText(f->t) << " s: "
-                   << r.status().message();
+      LOG(WARNING) << "hand-over: estimator rejected the frame at t_cam = " << SecondsText(f->t)
+                   << " s: " << r.status().message();
     }
   }
   out->times.estimator_ms = MsSince(start);

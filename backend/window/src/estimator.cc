@@ -148,9 +148,8 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
     if (k > 0 && kf.t_cam <= keyframes[k - 1].t_cam) {
       return Status::Error("estimator Start(): keyframe times are not strictly increasing at " + Seconds(kf.t_cam));
     }
-    const auto it = std::find_if(tracked.begin(), tracked.end(), [&](const TrackedFrame& f) {
-      return std::abs(f.t - kf.t_cam) < kSameStampTolerance;
-    });
+    const auto it = std::find_if(tracked.begin(), tracked.end(),
+                                 [&](const TrackedFrame& f) { return std::abs(f.t - kf.t_cam) < kSameStampTolerance; });
     if (it == tracked.end()) {
       return Status::Error("estimator Start(): no tracked frame for the keyframe at " + Seconds(kf.t_cam));
     }
@@ -179,9 +178,8 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
     state->num_features = static_cast<int>(matched[k]->features.size());
     if (k > 0) {
       const double t0 = frames.back()->t_imu();
-      StatusOr<ImuPreintegration> pre =
-          ImuPreintegration::Create(imu.Slice(t0, state->t_imu()), t0, state->t_imu(), sensors.imu_noise, estimate.bg,
-                                    estimate.ba);
+      StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(imu.Slice(t0, state->t_imu()), t0, state->t_imu(),
+                                                                  sensors.imu_noise, estimate.bg, estimate.ba);
       if (!pre.ok()) {
         frames.clear();
         return Status::Error("estimator Start(): " + pre.status().message());
@@ -300,7 +298,8 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   const auto start_time = std::chrono::steady_clock::now();
   if (status != EstimatorStatus::kTracking) {
     return Status::Error("estimator AddFrame(): not tracking (" + ToString(status) +
-                         (status == EstimatorStatus::kFailed ? ", " + failure_message + "; call Reset()" : "") + ")",
+                             (status == EstimatorStatus::kFailed ? ", " + failure_message + "; call Reset()" : "") +
+                             ")",
                          status == EstimatorStatus::kFailed ? StatusCode::kFailed : StatusCode::kInvalidArgument);
   }
   if (!std::isfinite(frame.t)) return Status::Error("estimator AddFrame(): frame time is not finite");
@@ -313,19 +312,19 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   const double t_imu = frame.t + td;
   if (t_imu <= last.t_imu()) {
     // Only when td dropped by more than the frame interval since the newest state was added.
-    return Status::Error("estimator AddFrame(): frame at " + Seconds(frame.t) + " maps to IMU time " +
-                         Seconds(t_imu) + ", not after the newest state's; ignored");
+    return Status::Error("estimator AddFrame(): frame at " + Seconds(frame.t) + " maps to IMU time " + Seconds(t_imu) +
+                         ", not after the newest state's; ignored");
   }
   if (imu.empty() || imu.back().t < t_imu) {
     return Status::Error("estimator AddFrame(): IMU up to " + Seconds(t_imu) + " has not arrived (latest " +
-                         (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later",
+                             (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later",
                          StatusCode::kUnavailable);
   }
   if (const double gap = imu.LongestGap(last.t_imu(), t_imu); gap > opts().max_imu_gap_s) {
     return Fail(EstimatorFailure::kImuGap, "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t));
   }
-  StatusOr<ImuPreintegration> pre =
-      ImuPreintegration::Create(imu.Slice(last.t_imu(), t_imu), last.t_imu(), t_imu, sensors.imu_noise, last.bg(), last.ba());
+  StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(imu.Slice(last.t_imu(), t_imu), last.t_imu(), t_imu,
+                                                              sensors.imu_noise, last.bg(), last.ba());
   if (!pre.ok()) return Status::Error("estimator AddFrame(): " + pre.status().message());
 
   auto state = std::make_unique<FrameState>();

@@ -70,8 +70,8 @@ void SlidingWindowEstimator::Impl::AddPriors(ceres::Problem* problem) const {
 void SlidingWindowEstimator::Impl::AddImuFactor(ceres::Problem* problem, size_t k) const {
   FrameState& i = *frames[k - 1];
   FrameState& j = *frames[k];
-  problem->AddResidualBlock(new ImuFactor(j.preintegration), nullptr, i.pose.data(), i.speed_bias.data(),
-                            j.pose.data(), j.speed_bias.data());
+  problem->AddResidualBlock(new ImuFactor(j.preintegration), nullptr, i.pose.data(), i.speed_bias.data(), j.pose.data(),
+                            j.speed_bias.data());
 }
 
 namespace {
@@ -151,8 +151,7 @@ void SlidingWindowEstimator::Impl::AddLandmarkFactors(ceres::Problem* problem, c
   for (size_t i = 1; i < landmark.observations.size(); ++i) {
     const Observation& target = landmark.observations[i];
     problem->AddResidualBlock(MakeReprojectionFactor(host, target, sqrt_information, captures), loss.get(),
-                              host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(), inverse_depth,
-                              &td);
+                              host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(), inverse_depth, &td);
   }
 }
 
@@ -256,7 +255,8 @@ int SlidingWindowEstimator::Impl::RemoveOutliers(const std::vector<Landmark*>& s
       const double* parameters[] = {host.frame->pose.data(), target.frame->pose.data(), extrinsic.data(),
                                     &l->inverse_depth, &td};
       Eigen::Vector2d r;
-      if (!factor->Evaluate(parameters, r.data(), nullptr) || !(r.norm() <= threshold)) bad_frames.push_back(target.frame);
+      if (!factor->Evaluate(parameters, r.data(), nullptr) || !(r.norm() <= threshold))
+        bad_frames.push_back(target.frame);
     }
     // A wrong host observation spoils most of the others: then the whole landmark goes.
     if (2 * bad_frames.size() >= l->observations.size() - 1 && !bad_frames.empty()) {

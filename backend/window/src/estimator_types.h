@@ -7,8 +7,8 @@
 #include <optional>
 #include <vector>
 
-#include <Eigen/Core>
 #include <ceres/manifold.h>
+#include <Eigen/Core>
 
 #include "vio/backend/options.h"
 #include "vio/backend/parameter_blocks.h"
@@ -21,11 +21,11 @@ namespace vio::estimator_internal {
 /// One state of the window. Held by unique_ptr so that its parameter blocks keep their addresses
 /// (priors and Ceres problems point at them) while the window changes.
 struct FrameState {
-  double t_cam = 0.0;   ///< s, camera clock
-  double td_ref = 0.0;  ///< s, the td estimate when the frame entered: the state is at t_cam + td_ref
-  PoseBlock pose = PoseBlock::Zero();             ///< T_w_b
+  double t_cam = 0.0;                  ///< s, camera clock
+  double td_ref = 0.0;                 ///< s, the td estimate when the frame entered: the state is at t_cam + td_ref
+  PoseBlock pose = PoseBlock::Zero();  ///< T_w_b
   SpeedBiasBlock speed_bias = SpeedBiasBlock::Zero();  ///< [v_w_b, bg, ba]
-  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();  ///< measured angular rate at t_imu() (rad/s, raw)
+  Eigen::Vector3d gyro = Eigen::Vector3d::Zero();      ///< measured angular rate at t_imu() (rad/s, raw)
   /// From the previous state to this one; null for the oldest state.
   std::shared_ptr<ImuPreintegration> preintegration;
   int num_features = 0;  ///< in the TrackedFrame
@@ -50,7 +50,7 @@ struct Observation {
 /// A landmark as an inverse depth along its host observation (observations[0]).
 struct Landmark {
   std::vector<Observation> observations;  ///< in window order
-  double inverse_depth = 0.0;            ///< the parameter block (1/m); valid when triangulated
+  double inverse_depth = 0.0;             ///< the parameter block (1/m); valid when triangulated
   bool triangulated = false;
 
   FrameState* host() const { return observations.front().frame; }

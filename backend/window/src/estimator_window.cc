@@ -76,7 +76,8 @@ bool SlidingWindowEstimator::Impl::SecondNewestIsKeyframe() const {
   const FrameState* second = frames[n - 2].get();
   // A frame without features carries only IMU: merging it loses nothing.
   if (second->num_features == 0) return false;
-  const estimator_internal::Parallax parallax = estimator_internal::FrameParallax(landmarks, second, frames[n - 3].get());
+  const estimator_internal::Parallax parallax =
+      estimator_internal::FrameParallax(landmarks, second, frames[n - 3].get());
   return parallax.common < opts().keyframe_min_common_features ||
          parallax.mean * sensors.focal_length_px >= opts().keyframe_parallax_px;
 }

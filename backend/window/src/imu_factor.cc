@@ -2,8 +2,8 @@
 
 #include <utility>
 
-#include <Eigen/Cholesky>
 #include <glog/logging.h>
+#include <Eigen/Cholesky>
 
 #include "vio/backend/parameter_blocks.h"
 #include "vio/backend/pose_manifold.h"

@@ -18,8 +18,8 @@ StatusOr<LinearPrior> LinearPrior::Create(std::vector<PriorBlock> blocks, Eigen:
     const std::string label = "linear prior block " + std::to_string(i);
     if (b.values == nullptr) return Status::Error(label + ": no parameter block");
     if (b.type == PriorBlockType::kPose && b.AmbientSize() != kPoseBlockSize) {
-      return Status::Error(label + ": a pose block has " + std::to_string(kPoseBlockSize) +
-                           " values, got " + std::to_string(b.AmbientSize()));
+      return Status::Error(label + ": a pose block has " + std::to_string(kPoseBlockSize) + " values, got " +
+                           std::to_string(b.AmbientSize()));
     }
     if (b.AmbientSize() == 0) return Status::Error(label + ": empty block");
     if (!b.x0.allFinite()) return Status::Error(label + ": linearization point is not finite");

@@ -7,9 +7,9 @@
 #include <unordered_set>
 #include <utility>
 
-#include <Eigen/Eigenvalues>
 #include <ceres/cost_function.h>
 #include <ceres/manifold.h>
+#include <Eigen/Eigenvalues>
 
 #include "vio/backend/pose_manifold.h"
 

@@ -25,10 +25,8 @@ Status AtLeast(const char* name, int value, int minimum) {
 
 std::string ToString(ReprojectionModel model) {
   switch (model) {
-    case ReprojectionModel::kImuInterpolation:
-      return "imu_interpolation";
-    case ReprojectionModel::kFeatureVelocity:
-      return "feature_velocity";
+    case ReprojectionModel::kImuInterpolation: return "imu_interpolation";
+    case ReprojectionModel::kFeatureVelocity: return "feature_velocity";
   }
   return "unknown";
 }
@@ -41,10 +39,8 @@ StatusOr<ReprojectionModel> ReprojectionModelFromString(const std::string& name)
 
 std::string ToString(RobustLoss loss) {
   switch (loss) {
-    case RobustLoss::kHuber:
-      return "huber";
-    case RobustLoss::kCauchy:
-      return "cauchy";
+    case RobustLoss::kHuber: return "huber";
+    case RobustLoss::kCauchy: return "cauchy";
   }
   return "unknown";
 }

@@ -78,8 +78,7 @@ Eigen::Matrix<double, 3, 4> PoseManifold::RotationAmbientJacobian(const double* 
 
 PoseAmbientJacobian PoseManifold::MinusJacobianAt(const double* y, const double* x0) {
   // Minus(y Exp(d), x0) = Log(Exp(phi) Exp(d)) ~= phi + Jr^-1(phi) d.
-  const Eigen::Vector3d phi =
-      SignedQuaternionLog(PoseBlockRotation(x0).conjugate() * PoseBlockRotation(y));
+  const Eigen::Vector3d phi = SignedQuaternionLog(PoseBlockRotation(x0).conjugate() * PoseBlockRotation(y));
   PoseAmbientJacobian J = AmbientJacobian(y);
   J.bottomRightCorner<3, 4>() = so3::RightJacobianInverse(phi) * J.bottomRightCorner<3, 4>();
   return J;

@@ -31,8 +31,7 @@ bool ReprojectionFactorFeatureVelocity::Evaluate(double const* const* parameters
   const backend_internal::BodyMotion still;
   const backend_internal::CapturePose host = backend_internal::MoveToCapture(parameters[0], still);
   const backend_internal::CapturePose target = backend_internal::MoveToCapture(parameters[1], still);
-  const backend_internal::Transfer t =
-      backend_internal::TransferPoint(host, target, parameters[2], bearing_host / rho);
+  const backend_internal::Transfer t = backend_internal::TransferPoint(host, target, parameters[2], bearing_host / rho);
   if (!(std::abs(t.p_c_target.z()) > kMinTargetDepth)) return false;
   const backend_internal::Projection proj = backend_internal::Project(t.p_c_target);
   Eigen::Map<Eigen::Vector2d>{residuals} = sqrt_information_ * (proj.uv - ShiftedObservation(target_, td));

@@ -25,8 +25,7 @@ const backend_internal::CapturePose& CaptureOf(const backend_internal::CapturePo
 }  // namespace
 
 ReprojectionFactorImuInterp::ReprojectionFactorImuInterp(const InterpolatedObservation& host,
-                                                         const InterpolatedObservation& target,
-                                                         double sqrt_information,
+                                                         const InterpolatedObservation& target, double sqrt_information,
                                                          const backend_internal::CapturePoseCache* host_capture,
                                                          const backend_internal::CapturePoseCache* target_capture)
     : host_(host),

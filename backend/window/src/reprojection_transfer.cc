@@ -83,12 +83,12 @@ TransferJacobians DifferentiateTransfer(const Eigen::Matrix<double, 2, 3>& d_res
   //   d p_w / d theta_host          = -R_host [E_host p_b_host + v_shift_host]x
   //   d p_b_target / d theta_target = E_target^T [E_target p_b_target + v_shift_target]x
   // Each row below is d r / d(some intermediate point):
-  const Eigen::Matrix<double, 2, 3>& P = d_residual_d_point;                   // p_c_target
-  const Eigen::Matrix<double, 2, 3> A = P * t.R_b_c.transpose();                // p_b_target
-  const Eigen::Matrix<double, 2, 3> A_state = A * t.target->E.transpose();       // target state body
+  const Eigen::Matrix<double, 2, 3>& P = d_residual_d_point;                      // p_c_target
+  const Eigen::Matrix<double, 2, 3> A = P * t.R_b_c.transpose();                  // p_b_target
+  const Eigen::Matrix<double, 2, 3> A_state = A * t.target->E.transpose();        // target state body
   const Eigen::Matrix<double, 2, 3> B = A_state * t.target->R_state.transpose();  // p_w
-  const Eigen::Matrix<double, 2, 3> C = B * t.host->R_state;                     // host state body
-  const Eigen::Matrix<double, 2, 3> C_capture = C * t.host->E;                   // host capture body
+  const Eigen::Matrix<double, 2, 3> C = B * t.host->R_state;                      // host state body
+  const Eigen::Matrix<double, 2, 3> C_capture = C * t.host->E;                    // host capture body
 
   TransferJacobians d;
   d.host_pose.leftCols<3>() = B;

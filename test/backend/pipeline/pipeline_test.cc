@@ -77,7 +77,7 @@ struct Faults {
 
 /// Feeds camera 0 and the IMU in stamp order (as a driver delivers them) up to `end_s`.
 RunResult RunPipeline(const sim::SimulatedSequence& seq, const std::vector<TrackedFrame>& frames, double end_s,
-                const Faults& faults = Faults()) {
+                      const Faults& faults = Faults()) {
   StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(seq));
   CHECK(pipeline.ok()) << pipeline.status().message();
   const std::vector<ImuSample> imu = seq.ImuSamples();
@@ -172,7 +172,8 @@ TEST_F(PipelineTest, RejectsBadSensorsAndOptions) {
   stereo.cameras.push_back(stereo.cameras[0]);
   StatusOr<VioPipeline> two_cameras = VioPipeline::Create(TestOptions(), stereo);
   ASSERT_FALSE(two_cameras.ok());
-  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos) << two_cameras.status().message();
+  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos)
+      << two_cameras.status().message();
   PipelineOptions options = TestOptions();
   options.frontend.max_features = -1;
   StatusOr<VioPipeline> bad_options = VioPipeline::Create(options, TrueSensors(*sequence_));
@@ -254,8 +255,8 @@ TEST_F(PipelineTest, BadImageIsRejectedByTheFrontendAndReported) {
 
 TEST_F(PipelineTest, InitializesAndTracksWithBoundedErrors) {
   const RunResult& run = CleanRun();
-  ASSERT_GE(run.stats.initializations, 1) << "last initializer message: "
-                                          << (run.outputs.empty() ? "" : run.outputs.back().message);
+  ASSERT_GE(run.stats.initializations, 1)
+      << "last initializer message: " << (run.outputs.empty() ? "" : run.outputs.back().message);
   EXPECT_EQ(run.stats.resets, 0);
   const PipelineFrameOutput* last = LastTracked(run);
   ASSERT_NE(last, nullptr);
@@ -272,9 +273,10 @@ TEST_F(PipelineTest, InitializesAndTracksWithBoundedErrors) {
     initializer_ms += o.times.initializer_ms;
     estimator_ms += o.times.estimator_ms;
   }
-  std::printf("pipeline: hand-over at %.2f s, %d frames tracked, ATE %.4f m, td err %.3f ms, R_b_c err %.3f deg, "
-              "p_b_c err %.4f m; initializer %.0f ms, estimator %.0f ms in all\n",
-              handover_t, tracked, ate, td_err_ms, rot_err_deg, trans_err_m, initializer_ms, estimator_ms);
+  std::printf(
+      "pipeline: hand-over at %.2f s, %d frames tracked, ATE %.4f m, td err %.3f ms, R_b_c err %.3f deg, "
+      "p_b_c err %.4f m; initializer %.0f ms, estimator %.0f ms in all\n",
+      handover_t, tracked, ate, td_err_ms, rot_err_deg, trans_err_m, initializer_ms, estimator_ms);
   EXPECT_GT(tracked, 150);
   EXPECT_LT(ate, 0.03);
   EXPECT_LT(td_err_ms, 1.0);
@@ -368,11 +370,12 @@ std::string TrajectoryText(const RunResult& run) {
     const Eigen::Vector3d& p = e.T_w_b.p();
     const Eigen::Quaterniond& q_bc = e.T_b_c.q();
     const Eigen::Vector3d& p_bc = e.T_b_c.p();
-    std::snprintf(line, sizeof(line),
-                  "%a %a | %a %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a %a | %a %a %a | %a | %d\n",
-                  e.t_cam, e.t_imu, q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z(), e.v_w_b.x(), e.v_w_b.y(),
-                  e.v_w_b.z(), e.bg.x(), e.bg.y(), e.bg.z(), e.ba.x(), e.ba.y(), e.ba.z(), q_bc.w(), q_bc.x(),
-                  q_bc.y(), q_bc.z(), p_bc.x(), p_bc.y(), p_bc.z(), e.td, static_cast<int>(o.stage));
+    std::snprintf(
+        line, sizeof(line),
+        "%a %a | %a %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a %a | %a %a %a | %a | %d\n", e.t_cam,
+        e.t_imu, q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z(), e.v_w_b.x(), e.v_w_b.y(), e.v_w_b.z(), e.bg.x(),
+        e.bg.y(), e.bg.z(), e.ba.x(), e.ba.y(), e.ba.z(), q_bc.w(), q_bc.x(), q_bc.y(), q_bc.z(), p_bc.x(), p_bc.y(),
+        p_bc.z(), e.td, static_cast<int>(o.stage));
     text += line;
   }
   return text;
@@ -439,8 +442,9 @@ TEST_F(PipelineTest, RunsAreBitIdenticalWhateverTheHeapLayout) {
   char self[4096] = {};
   ASSERT_GT(readlink("/proc/self/exe", self, sizeof(self) - 1), 0);
   const std::string command = std::string("env ") + kChildOutputVariable + "='" + child_output +
-                              "' GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 '" + self + "' --gtest_filter=" +
-                              test->test_suite_name() + "." + test->name() + " > '" + child_output + ".log' 2>&1";
+                              "' GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 '" + self +
+                              "' --gtest_filter=" + test->test_suite_name() + "." + test->name() + " > '" +
+                              child_output + ".log' 2>&1";
   ASSERT_EQ(std::system(command.c_str()), 0) << command << " failed; its output is in " << child_output << ".log";
   std::ifstream in(child_output);
   const std::string third((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

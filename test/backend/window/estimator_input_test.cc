@@ -115,7 +115,8 @@ TEST(EstimatorCreate, RejectsBadOptionsAndSensors) {
   stereo.cameras = {ShortCircle().sequence.truth.cameras[0], ShortCircle().sequence.truth.cameras[0]};
   const auto two_cameras = SlidingWindowEstimator::Create(BackendOptions(), stereo);
   ASSERT_FALSE(two_cameras.ok());
-  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos) << two_cameras.status().message();
+  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos)
+      << two_cameras.status().message();
   CameraCalibration bad_focal = ShortCircle().sequence.truth.cameras[0];
   bad_focal.params[0] = 0.0;
   EstimatorSensors bad;
@@ -130,7 +131,8 @@ TEST_F(EstimatorInputTest, FramesBeforeStartAndDoubleStartAreErrors) {
   StartAt(1.0);
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
   estimator_bench::SimRunOptions o;
-  const Status again = estimator_->Start(estimator_bench::TruthHandoff(data().sequence, data().frames, o), data().frames, imu_);
+  const Status again =
+      estimator_->Start(estimator_bench::TruthHandoff(data().sequence, data().frames, o), data().frames, imu_);
   EXPECT_FALSE(again.ok());
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
 }

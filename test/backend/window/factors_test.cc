@@ -53,10 +53,10 @@ TEST_F(ImuFactorTest, JacobiansMatchNumericAtRandomStates) {
     PoseBlock pose_i = ToPoseBlock(RandomPose(rng_, 1.0, 2.0));
     PoseBlock pose_j = ToPoseBlock(RandomPose(rng_, 1.0, 2.0));
     // Biases away from the linearization point so that the first-order correction is exercised.
-    SpeedBiasBlock sb_i = test::MakeSpeedBias(RandomVector(rng_, 1.0), bg0 + RandomVector(rng_, 0.02),
-                                              ba0 + RandomVector(rng_, 0.2));
-    SpeedBiasBlock sb_j = test::MakeSpeedBias(RandomVector(rng_, 1.0), RandomVector(rng_, 0.02),
-                                              RandomVector(rng_, 0.2));
+    SpeedBiasBlock sb_i =
+        test::MakeSpeedBias(RandomVector(rng_, 1.0), bg0 + RandomVector(rng_, 0.02), ba0 + RandomVector(rng_, 0.2));
+    SpeedBiasBlock sb_j =
+        test::MakeSpeedBias(RandomVector(rng_, 1.0), RandomVector(rng_, 0.02), RandomVector(rng_, 0.2));
     EXPECT_TRUE(JacobiansMatchNumeric(factor, {pose_i.data(), sb_i.data(), pose_j.data(), sb_j.data()},
                                       {&pose_manifold_, nullptr, &pose_manifold_, nullptr}))
         << "trial " << trial;
@@ -140,7 +140,8 @@ TEST_F(ReprojectionFactorTest, FeatureVelocityJacobiansMatchNumericAtRandomState
 Pose PoseAtExposure(const PoseBlock& state, const InterpolatedObservation& obs, double td) {
   const Pose T_w_b = FromPoseBlock(state.data());
   const double shift = td - obs.td_ref;
-  return Pose(T_w_b.q() * so3::ExpQuaternion(obs.angular_rate_b * shift), T_w_b.p() + T_w_b.q() * obs.velocity_b * shift);
+  return Pose(T_w_b.q() * so3::ExpQuaternion(obs.angular_rate_b * shift),
+              T_w_b.p() + T_w_b.q() * obs.velocity_b * shift);
 }
 
 Eigen::Vector2d ProjectNormalized(const Eigen::Vector3d& p_c) { return p_c.head<2>() / p_c.z(); }

@@ -5,26 +5,26 @@
 #include <sstream>
 #include <vector>
 
-#include <Eigen/Core>
 #include <ceres/cost_function.h>
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 namespace vio::test {
 
 using DynamicMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 struct JacobianCheckOptions {
-  double step = 1e-6;            ///< Tangent step of the central differences.
+  double step = 1e-6;                ///< Tangent step of the central differences.
   double relative_tolerance = 1e-6;  ///< On |J_analytic - J_numeric| / max(|J_numeric|, 1) per block.
 };
 
 /// Analytic tangent Jacobian of block `b` (ambient Jacobian times PlusJacobian) and central
 /// differences of the residual along Plus(x_b, +-step e_k). `manifolds[b]` == nullptr: Euclidean.
 inline testing::AssertionResult JacobiansMatchNumeric(const ceres::CostFunction& cost,
-                                                     const std::vector<double*>& parameters,
-                                                     const std::vector<const ceres::Manifold*>& manifolds,
-                                                     const JacobianCheckOptions& options = {}) {
+                                                      const std::vector<double*>& parameters,
+                                                      const std::vector<const ceres::Manifold*>& manifolds,
+                                                      const JacobianCheckOptions& options = {}) {
   const std::vector<int>& sizes = cost.parameter_block_sizes();
   const int num_residuals = cost.num_residuals();
   if (parameters.size() != sizes.size() || manifolds.size() != sizes.size()) {
@@ -71,7 +71,8 @@ inline testing::AssertionResult JacobiansMatchNumeric(const ceres::CostFunction&
     if (!(error <= options.relative_tolerance)) {
       ok = false;
       report << "\nblock " << b << ": relative error " << error << "\nanalytic:\n"
-             << analytic << "\nnumeric:\n" << numeric << "\n";
+             << analytic << "\nnumeric:\n"
+             << numeric << "\n";
     }
   }
   if (!ok) return testing::AssertionFailure() << report.str();

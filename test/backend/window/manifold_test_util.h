@@ -4,8 +4,8 @@
 
 #include <random>
 
-#include <Eigen/Core>
 #include <ceres/manifold_test_utils.h>
+#include <Eigen/Core>
 
 #include "vio/backend/parameter_blocks.h"
 

@@ -204,7 +204,9 @@ TEST_F(VioMarginalizationTest, ResolvingAfterMarginalizationGivesTheFullEstimate
 
     const Eigen::MatrixXd reduced_covariance = TangentCovariance(&problem, vio_.pose(newest));
     EXPECT_LT((reduced_covariance - full_covariance).norm(), 1e-6 * full_covariance.norm())
-        << "full\n" << full_covariance << "\nreduced\n" << reduced_covariance;
+        << "full\n"
+        << full_covariance << "\nreduced\n"
+        << reduced_covariance;
 
     vio_.Perturb(0.05, 0.02, 0.05, 0.05);
     Solve(&problem);
@@ -222,8 +224,8 @@ TEST_F(VioMarginalizationTest, ResolvingAfterMarginalizationGivesTheFullEstimate
 
 // Tangent direction of the prior's blocks for a global change of frame: rotation about world axis
 // `axis` (through the origin) or translation along it.
-Eigen::VectorXd GlobalMotionDirection(const LinearPrior& prior, test::SmallVioProblem* vio,
-                                      const Eigen::Vector3d& axis, bool rotation) {
+Eigen::VectorXd GlobalMotionDirection(const LinearPrior& prior, test::SmallVioProblem* vio, const Eigen::Vector3d& axis,
+                                      bool rotation) {
   Eigen::VectorXd direction = Eigen::VectorXd::Zero(prior.TangentSize());
   for (size_t i = 0; i < prior.blocks().size(); ++i) {
     const PriorBlock& b = prior.blocks()[i];
@@ -271,7 +273,8 @@ TEST(MarginalizationFactor, JacobiansMatchNumericAwayFromTheLinearizationPoint) 
   std::mt19937 rng(17);
   const PoseManifold manifold;
   PoseBlock pose = ToPoseBlock(test::RandomPose(rng, 1.0, 2.0));
-  SpeedBiasBlock speed_bias = test::MakeSpeedBias(RandomVector(rng, 1.0), RandomVector(rng, 0.01), RandomVector(rng, 0.1));
+  SpeedBiasBlock speed_bias =
+      test::MakeSpeedBias(RandomVector(rng, 1.0), RandomVector(rng, 0.01), RandomVector(rng, 0.1));
   double scalar = 0.02;
   std::vector<PriorBlock> blocks = {{pose.data(), PriorBlockType::kPose, pose},
                                     {speed_bias.data(), PriorBlockType::kEuclidean, speed_bias},
@@ -288,8 +291,8 @@ TEST(MarginalizationFactor, JacobiansMatchNumericAwayFromTheLinearizationPoint) 
   pose = moved;
   speed_bias += SpeedBiasBlock::Random();
   scalar += 0.01;
-  EXPECT_TRUE(test::JacobiansMatchNumeric(factor, {pose.data(), speed_bias.data(), &scalar},
-                                          {&manifold, nullptr, nullptr}));
+  EXPECT_TRUE(
+      test::JacobiansMatchNumeric(factor, {pose.data(), speed_bias.data(), &scalar}, {&manifold, nullptr, nullptr}));
   // At x0 the residual is r0.
   double* at_x0[] = {blocks[0].x0.data(), blocks[1].x0.data(), blocks[2].x0.data()};
   Eigen::VectorXd residual(12);

@@ -43,8 +43,8 @@ sim::SimulatedSequence* SimConsistencyTest::sequence_ = nullptr;
 
 TEST_F(SimConsistencyTest, ImuFactorVanishesAtTheTrueStates) {
   const double t_i = 2.0, t_j = 2.1;
-  StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(sequence_->ImuSamples(), t_i, t_j,
-                                                              sequence_->truth.imu.noise, sequence_->bg0, sequence_->ba0);
+  StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(
+      sequence_->ImuSamples(), t_i, t_j, sequence_->truth.imu.noise, sequence_->bg0, sequence_->ba0);
   ASSERT_TRUE(pre.ok()) << pre.status().message();
   const ImuFactor factor(std::make_shared<const ImuPreintegration>(std::move(pre).value()));
   PoseBlock pose_i = PoseAt(t_i), pose_j = PoseAt(t_j);

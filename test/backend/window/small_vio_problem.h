@@ -26,14 +26,13 @@ class SmallVioProblem {
   struct Landmark {
     int host = 0;
     Eigen::Vector2d uv_host;
-    double rho = 0.0;  ///< the parameter block
+    double rho = 0.0;                       ///< the parameter block
     std::vector<Observation> observations;  ///< in keyframes other than the host
   };
 
   static constexpr double kSqrtInformation = 460.0 / 0.5;  // focal / pixel sigma
 
-  SmallVioProblem(unsigned seed, int num_keyframes, int landmarks_per_keyframe, double keyframe_dt = 0.1)
-      : rng_(seed) {
+  SmallVioProblem(unsigned seed, int num_keyframes, int landmarks_per_keyframe, double keyframe_dt = 0.1) : rng_(seed) {
     const double t_end = keyframe_dt * (num_keyframes - 1);
     const std::vector<ImuSample> samples = RandomImuSamples(rng_, 0.0, t_end, 200.0);
     bg_ = RandomVector(rng_, 0.01);

@@ -46,8 +46,9 @@ StatusOr<Similarity> AlignUmeyama(const MatchedTrajectories& matched, bool with_
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(covariance, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::Vector3d& d = svd.singularValues();
   if (!(d(0) > 0.0) || d(1) <= kRankTolerance * d(0)) {
-    return Status::Error("alignment: estimated positions are (nearly) collinear or identical; "
-                         "the rotation is not observable");
+    return Status::Error(
+        "alignment: estimated positions are (nearly) collinear or identical; "
+        "the rotation is not observable");
   }
   Eigen::Vector3d s(1.0, 1.0, 1.0);
   if (svd.matrixU().determinant() * svd.matrixV().determinant() < 0.0) s(2) = -1.0;

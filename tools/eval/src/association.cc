@@ -23,8 +23,7 @@ MatchedTrajectories AssociateByStamp(const io::Trajectory& groundtruth, const io
     // Both sequences increase, so the nearest ground-truth index never moves backwards.
     while (gt + 1 < groundtruth.size() && groundtruth[gt + 1].t_ns <= t) ++gt;
     size_t nearest = gt;
-    if (gt + 1 < groundtruth.size() &&
-        AbsDiff(groundtruth[gt + 1].t_ns, t) < AbsDiff(groundtruth[gt].t_ns, t)) {
+    if (gt + 1 < groundtruth.size() && AbsDiff(groundtruth[gt + 1].t_ns, t) < AbsDiff(groundtruth[gt].t_ns, t)) {
       nearest = gt + 1;
     }
     const TimestampNs dt = AbsDiff(groundtruth[nearest].t_ns, t);

@@ -21,12 +21,11 @@ std::string Format(const char* format, double value) {
 }
 
 std::string StampRange(const io::Trajectory& trajectory) {
-  return "[" + io::FormatNsAsSeconds(trajectory.front().t_ns) + ", " +
-         io::FormatNsAsSeconds(trajectory.back().t_ns) + "] s";
+  return "[" + io::FormatNsAsSeconds(trajectory.front().t_ns) + ", " + io::FormatNsAsSeconds(trajectory.back().t_ns) +
+         "] s";
 }
 
-void SetStatistics(const std::string& prefix, const std::string& unit, const ErrorStatistics& stats,
-                   io::Json* json) {
+void SetStatistics(const std::string& prefix, const std::string& unit, const ErrorStatistics& stats, io::Json* json) {
   json->Set(prefix + "_rmse_" + unit, stats.rmse);
   json->Set(prefix + "_mean_" + unit, stats.mean);
   json->Set(prefix + "_median_" + unit, stats.median);
@@ -59,8 +58,8 @@ StatusOr<EvaluationResult> EvaluateTrajectory(const io::Trajectory& groundtruth,
   const MatchedTrajectories matched = AssociateByStamp(groundtruth, estimate, options.max_dt_ns);
   if (matched.groundtruth.empty()) {
     return Status::Error("evaluation: no estimate stamp within " + Format("%g", options.max_dt_ns / kNsPerMs) +
-                         " ms of a ground-truth stamp (ground truth " + StampRange(groundtruth) +
-                         ", estimate " + StampRange(estimate) + ")");
+                         " ms of a ground-truth stamp (ground truth " + StampRange(groundtruth) + ", estimate " +
+                         StampRange(estimate) + ")");
   }
   StatusOr<Similarity> transform = AlignTrajectories(matched, options.alignment);
   if (!transform.ok()) return transform.status();
@@ -121,13 +120,13 @@ io::Json ToJson(const EvaluationResult& result) {
 
 std::string FormatReport(const EvaluationResult& result) {
   std::string text;
-  text += "alignment: " + AlignmentModeName(result.alignment) + "   matched poses: " +
-          std::to_string(result.matched_poses) + " (ground truth " + std::to_string(result.groundtruth_poses) +
-          ", estimate " + std::to_string(result.estimate_poses) + ", max |dt| " +
-          Format("%.3f", result.max_abs_dt_ns / kNsPerMs) + " ms)\n";
+  text += "alignment: " + AlignmentModeName(result.alignment) +
+          "   matched poses: " + std::to_string(result.matched_poses) + " (ground truth " +
+          std::to_string(result.groundtruth_poses) + ", estimate " + std::to_string(result.estimate_poses) +
+          ", max |dt| " + Format("%.3f", result.max_abs_dt_ns / kNsPerMs) + " ms)\n";
   text += "path length " + Format("%.3f", result.path_length_m) + " m   applied scale " +
-          Format("%.6f", result.transform.scale) + "   sim3 scale " + Format("%.6f", result.sim3_scale) +
-          " (error " + Format("%+.3f", result.scale_error_percent) + " %)\n\n";
+          Format("%.6f", result.transform.scale) + "   sim3 scale " + Format("%.6f", result.sim3_scale) + " (error " +
+          Format("%+.3f", result.scale_error_percent) + " %)\n\n";
   std::string header(kNameWidth, ' ');
   for (const char* column : {"rmse", "mean", "median", "std", "min", "max"}) {
     char cell[16];

@@ -124,8 +124,7 @@ Status RpeOptions::Validate() const {
 }
 
 StatusOr<std::vector<RelativeError>> ComputeRpe(const io::Trajectory& groundtruth,
-                                                const io::Trajectory& aligned_estimate,
-                                                const RpeOptions& options) {
+                                                const io::Trajectory& aligned_estimate, const RpeOptions& options) {
   CHECK_EQ(groundtruth.size(), aligned_estimate.size());
   if (Status status = options.Validate(); !status.ok()) return status;
   const std::vector<double> distances = CumulativeDistances(groundtruth);
@@ -137,8 +136,7 @@ StatusOr<std::vector<RelativeError>> ComputeRpe(const io::Trajectory& groundtrut
   std::vector<RelativeError> errors;
   errors.reserve(lengths.size());
   for (const double length : lengths) {
-    errors.push_back(ComputeRpeAtLength(groundtruth, aligned_estimate, distances, length,
-                                        options.max_length_mismatch));
+    errors.push_back(ComputeRpeAtLength(groundtruth, aligned_estimate, distances, length, options.max_length_mismatch));
   }
   return errors;
 }

@@ -1,8 +1,8 @@
 #include "vio/io/csv.h"
 
 #include <cerrno>
-#include <cmath>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 
 namespace vio::io {

@@ -29,9 +29,9 @@ constexpr double kRotationTolerance = 1e-4;
 constexpr int kMaxLoggedProblems = 5;
 
 const std::vector<std::string>& ImuColumns() {
-  static const std::vector<std::string> kColumns = {
-      "timestamp [ns]",      "w_RS_S_x [rad s^-1]", "w_RS_S_y [rad s^-1]", "w_RS_S_z [rad s^-1]",
-      "a_RS_S_x [m s^-2]",   "a_RS_S_y [m s^-2]",   "a_RS_S_z [m s^-2]"};
+  static const std::vector<std::string> kColumns = {"timestamp [ns]",      "w_RS_S_x [rad s^-1]", "w_RS_S_y [rad s^-1]",
+                                                    "w_RS_S_z [rad s^-1]", "a_RS_S_x [m s^-2]",   "a_RS_S_y [m s^-2]",
+                                                    "a_RS_S_z [m s^-2]"};
   return kColumns;
 }
 
@@ -41,12 +41,23 @@ const std::vector<std::string>& ImageColumns() {
 }
 
 const std::vector<std::string>& GroundTruthColumns() {
-  static const std::vector<std::string> kColumns = {
-      "timestamp",           "p_RS_R_x [m]",        "p_RS_R_y [m]",        "p_RS_R_z [m]",
-      "q_RS_w []",           "q_RS_x []",           "q_RS_y []",           "q_RS_z []",
-      "v_RS_R_x [m s^-1]",   "v_RS_R_y [m s^-1]",   "v_RS_R_z [m s^-1]",   "b_w_RS_S_x [rad s^-1]",
-      "b_w_RS_S_y [rad s^-1]", "b_w_RS_S_z [rad s^-1]", "b_a_RS_S_x [m s^-2]", "b_a_RS_S_y [m s^-2]",
-      "b_a_RS_S_z [m s^-2]"};
+  static const std::vector<std::string> kColumns = {"timestamp",
+                                                    "p_RS_R_x [m]",
+                                                    "p_RS_R_y [m]",
+                                                    "p_RS_R_z [m]",
+                                                    "q_RS_w []",
+                                                    "q_RS_x []",
+                                                    "q_RS_y []",
+                                                    "q_RS_z []",
+                                                    "v_RS_R_x [m s^-1]",
+                                                    "v_RS_R_y [m s^-1]",
+                                                    "v_RS_R_z [m s^-1]",
+                                                    "b_w_RS_S_x [rad s^-1]",
+                                                    "b_w_RS_S_y [rad s^-1]",
+                                                    "b_w_RS_S_z [rad s^-1]",
+                                                    "b_a_RS_S_x [m s^-2]",
+                                                    "b_a_RS_S_y [m s^-2]",
+                                                    "b_a_RS_S_z [m s^-2]"};
   return kColumns;
 }
 
@@ -110,8 +121,7 @@ class RowParser {
 };
 
 /// The file's own header names when they fit the layout (e.g. vicon2gt's "px"), else EuRoC's.
-std::vector<std::string> ColumnNames(const std::vector<std::string>& header,
-                                     const std::vector<std::string>& defaults,
+std::vector<std::string> ColumnNames(const std::vector<std::string>& header, const std::vector<std::string>& defaults,
                                      const std::vector<size_t>& column_counts) {
   const bool fits = std::find(column_counts.begin(), column_counts.end(), header.size()) != column_counts.end();
   return fits ? header : defaults;
@@ -149,19 +159,19 @@ StatusOr<std::vector<Record>> ReadRows(const std::string& path, ReadMode mode, R
     Record record;
     std::string problem;
     if (std::find(column_counts.begin(), column_counts.end(), row.fields.size()) == column_counts.end()) {
-      problem = RowProblem(path, row.line, "columns",
-                           "expected " + JoinCounts(column_counts) + " columns, got " +
-                               std::to_string(row.fields.size()));
+      problem =
+          RowProblem(path, row.line, "columns",
+                     "expected " + JoinCounts(column_counts) + " columns, got " + std::to_string(row.fields.size()));
     } else {
       problem = decode(parser, &record);
     }
     if (problem.empty() && last_line > 0 && record.t_ns <= last_t) {
-      problem = parser.Problem(0, record.t_ns == last_t
-                                      ? "duplicate timestamp " + std::to_string(record.t_ns) + " (also at line " +
-                                            std::to_string(last_line) + ")"
-                                      : "timestamp " + std::to_string(record.t_ns) + " is not after " +
-                                            std::to_string(last_t) + " (line " + std::to_string(last_line) +
-                                            "); stamps must increase strictly");
+      problem =
+          parser.Problem(0, record.t_ns == last_t ? "duplicate timestamp " + std::to_string(record.t_ns) +
+                                                        " (also at line " + std::to_string(last_line) + ")"
+                                                  : "timestamp " + std::to_string(record.t_ns) + " is not after " +
+                                                        std::to_string(last_t) + " (line " + std::to_string(last_line) +
+                                                        "); stamps must increase strictly");
     }
     if (!problem.empty()) {
       if (mode == ReadMode::kStrict) return Status::Error(problem);
@@ -220,8 +230,8 @@ StatusOr<std::vector<ImuRecord>> ReadImuCsv(const std::string& path, ReadMode mo
   return imu;
 }
 
-StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, const std::string& image_dir,
-                                                int camera, ReadMode mode, ReadReport* report, bool check_files) {
+StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, const std::string& image_dir, int camera,
+                                                ReadMode mode, ReadReport* report, bool check_files) {
   const auto decode = [&](const RowParser& p, ImageRecord* r) {
     std::string problem;
     if (!p.Stamp(0, &r->t_ns, &problem)) return problem;
@@ -233,8 +243,7 @@ StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, con
   };
   ReadReport local;
   std::vector<int> lines;
-  auto images = ReadRows<ImageRecord>(csv_path, mode, &local, ImageColumns(), {ImageColumns().size()}, decode,
-                                      &lines);
+  auto images = ReadRows<ImageRecord>(csv_path, mode, &local, ImageColumns(), {ImageColumns().size()}, decode, &lines);
   if (!images.ok()) return images.status();
   if (check_files) {
     std::vector<ImageRecord> present;
@@ -245,8 +254,8 @@ StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, con
         present.push_back(std::move((*images)[i]));
         continue;
       }
-      local.problems.push_back(RowProblem(csv_path, lines[i], ImageColumns()[1],
-                                          "image file missing: " + (*images)[i].path));
+      local.problems.push_back(
+          RowProblem(csv_path, lines[i], ImageColumns()[1], "image file missing: " + (*images)[i].path));
       --local.rows_read;
       ++local.rows_skipped;
     }
@@ -280,8 +289,7 @@ StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& p
   };
   ReadReport local;
   auto groundtruth = ReadRows<GroundTruthRecord>(path, mode, &local, GroundTruthColumns(),
-                                                 {kGroundTruthFullColumns, kGroundTruthPoseColumns}, decode,
-                                                 nullptr);
+                                                 {kGroundTruthFullColumns, kGroundTruthPoseColumns}, decode, nullptr);
   if (!groundtruth.ok()) return groundtruth.status();
   MergeReport(path, local, report);
   return groundtruth;
@@ -336,18 +344,17 @@ StatusOr<YamlReader> LoadSensorYaml(const std::string& path, const std::vector<s
 
 /// The IMU calibration and the IMU's pose in the EuRoC body frame (identity for EuRoC itself).
 Status ReadImuSensorYamlWithPose(const std::string& path, ImuCalibration* imu, Pose* T_BS) {
-  auto yaml = LoadSensorYaml(path, {"sensor_type", "comment", "T_BS", "rate_hz", "gyroscope_noise_density",
-                                    "gyroscope_random_walk", "accelerometer_noise_density",
-                                    "accelerometer_random_walk"});
+  auto yaml =
+      LoadSensorYaml(path, {"sensor_type", "comment", "T_BS", "rate_hz", "gyroscope_noise_density",
+                            "gyroscope_random_walk", "accelerometer_noise_density", "accelerometer_random_walk"});
   if (!yaml.ok()) return yaml.status();
   if (Status s = CheckSensorType(*yaml, "imu"); !s.ok()) return s;
   if (Status s = ReadT_BS(*yaml, /*required=*/false, T_BS); !s.ok()) return s;
   ImuNoise& noise = imu->noise;
-  const std::pair<const char*, double*> densities[] = {
-      {"gyroscope_noise_density", &noise.gyro_noise_density},
-      {"gyroscope_random_walk", &noise.gyro_random_walk},
-      {"accelerometer_noise_density", &noise.accel_noise_density},
-      {"accelerometer_random_walk", &noise.accel_random_walk}};
+  const std::pair<const char*, double*> densities[] = {{"gyroscope_noise_density", &noise.gyro_noise_density},
+                                                       {"gyroscope_random_walk", &noise.gyro_random_walk},
+                                                       {"accelerometer_noise_density", &noise.accel_noise_density},
+                                                       {"accelerometer_random_walk", &noise.accel_random_walk}};
   for (const auto& [key, value] : densities) {
     if (Status s = GetPositive(*yaml, key, /*required=*/true, value); !s.ok()) return s;
   }
@@ -372,8 +379,7 @@ StatusOr<CameraModelType> ModelFromEuroc(const YamlReader& yaml) {
 
 StatusOr<CameraCalibration> ReadCameraSensorYaml(const std::string& path) {
   auto yaml = LoadSensorYaml(path, {"sensor_type", "comment", "T_BS", "rate_hz", "resolution", "camera_model",
-                                    "intrinsics", "distortion_model", "distortion_coefficients",
-                                    "timeshift_cam_imu"});
+                                    "intrinsics", "distortion_model", "distortion_coefficients", "timeshift_cam_imu"});
   if (!yaml.ok()) return yaml.status();
   CameraCalibration camera;
   std::error_code error;
@@ -397,13 +403,13 @@ StatusOr<CameraCalibration> ReadCameraSensorYaml(const std::string& path) {
   Eigen::VectorXd intrinsics;
   Eigen::VectorXd distortion;
   if (Status s = yaml->GetRequired("intrinsics", &intrinsics); !s.ok()) return s;
-  if (intrinsics.size() != 4) return yaml->Error("intrinsics", "expected [fu, fv, cu, cv], got " +
-                                                                   std::to_string(intrinsics.size()) + " numbers");
+  if (intrinsics.size() != 4)
+    return yaml->Error("intrinsics",
+                       "expected [fu, fv, cu, cv], got " + std::to_string(intrinsics.size()) + " numbers");
   if (intrinsics[0] <= 0.0 || intrinsics[1] <= 0.0) return yaml->Error("intrinsics", "focal lengths must be > 0");
   if (Status s = yaml->GetRequired("distortion_coefficients", &distortion); !s.ok()) return s;
   if (distortion.size() != 4) {
-    return yaml->Error("distortion_coefficients",
-                       "expected 4 coefficients, got " + std::to_string(distortion.size()));
+    return yaml->Error("distortion_coefficients", "expected 4 coefficients, got " + std::to_string(distortion.size()));
   }
   camera.params.resize(8);
   camera.params << intrinsics, distortion;
@@ -574,8 +580,8 @@ template <typename Record>
 Status CheckIncreasing(const std::string& path, const std::vector<Record>& records) {
   for (size_t i = 1; i < records.size(); ++i) {
     if (records[i].t_ns <= records[i - 1].t_ns) {
-      return Status::Error(path + ": record " + std::to_string(i) + ": timestamp " +
-                           std::to_string(records[i].t_ns) + " is not after " + std::to_string(records[i - 1].t_ns));
+      return Status::Error(path + ": record " + std::to_string(i) + ": timestamp " + std::to_string(records[i].t_ns) +
+                           " is not after " + std::to_string(records[i - 1].t_ns));
     }
   }
   return Status::Ok();
@@ -666,8 +672,8 @@ Status WriteGroundTruthCsv(const std::string& path, const std::vector<GroundTrut
     const Eigen::Quaterniond q = r.q_w_b.normalized();
     std::string line = std::to_string(r.t_ns);
     AppendCsv(r.p_w_b, &line);
-    line += "," + FormatDouble(q.w()) + "," + FormatDouble(q.x()) + "," + FormatDouble(q.y()) + "," +
-            FormatDouble(q.z());
+    line +=
+        "," + FormatDouble(q.w()) + "," + FormatDouble(q.x()) + "," + FormatDouble(q.y()) + "," + FormatDouble(q.z());
     if (full) {
       const bool has = r.has_velocity_and_biases;
       for (const auto* v : {&r.v_w_b, &r.bg, &r.ba}) {
@@ -690,9 +696,9 @@ Status WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c
     return Status::Error(path + ": camera '" + camera.name + "': width, height and rate_hz must be > 0, td finite");
   }
   const bool radtan = camera.model == CameraModelType::kPinholeRadtan;
-  std::string text = "%YAML:1.0\n# General sensor definitions.\nsensor_type: camera\ncomment: " +
-                     YamlScalar(camera.name) + "\n\n# Sensor extrinsics wrt. the body-frame.\n" +
-                     YamlT_BS(camera.T_b_c);
+  std::string text =
+      "%YAML:1.0\n# General sensor definitions.\nsensor_type: camera\ncomment: " + YamlScalar(camera.name) +
+      "\n\n# Sensor extrinsics wrt. the body-frame.\n" + YamlT_BS(camera.T_b_c);
   text += "\n# Camera specific definitions.\nrate_hz: " + FormatDouble(camera.rate_hz) + "\n";
   text += "resolution: [" + std::to_string(camera.width) + ", " + std::to_string(camera.height) + "]\n";
   text += "camera_model: pinhole\nintrinsics: " + YamlList(camera.params.head<4>()) + " #fu, fv, cu, cv\n";
@@ -707,15 +713,16 @@ Status WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c
 
 Status WriteImuSensorYaml(const std::string& path, const ImuCalibration& imu) {
   const ImuNoise& n = imu.noise;
-  for (double value : {n.gyro_noise_density, n.gyro_random_walk, n.accel_noise_density, n.accel_random_walk,
-                       imu.rate_hz}) {
+  for (double value :
+       {n.gyro_noise_density, n.gyro_random_walk, n.accel_noise_density, n.accel_random_walk, imu.rate_hz}) {
     if (!(value > 0.0) || !std::isfinite(value)) {
       return Status::Error(path + ": IMU noise densities and rate_hz must be finite and > 0");
     }
   }
-  std::string text = "%YAML:1.0\n# General sensor definitions.\nsensor_type: imu\ncomment: IMU\n\n"
-                     "# Sensor extrinsics wrt. the body-frame.\n" +
-                     YamlT_BS(Pose());
+  std::string text =
+      "%YAML:1.0\n# General sensor definitions.\nsensor_type: imu\ncomment: IMU\n\n"
+      "# Sensor extrinsics wrt. the body-frame.\n" +
+      YamlT_BS(Pose());
   text += "rate_hz: " + FormatDouble(imu.rate_hz) + "\n\n# inertial sensor noise model parameters (static)\n";
   text += "gyroscope_noise_density: " + FormatDouble(n.gyro_noise_density) + "     # [ rad / s / sqrt(Hz) ]\n";
   text += "gyroscope_random_walk: " + FormatDouble(n.gyro_random_walk) + "       # [ rad / s^2 / sqrt(Hz) ]\n";

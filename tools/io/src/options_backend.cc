@@ -80,8 +80,7 @@ YAML::Node FieldsToYaml(const Options& options) {
 
 Status ReadEstimator(const YamlReader& reader, EstimatorOptions* o) {
   if (Status s = ReadFields(reader, o, {kReprojectionModel, kRobustLoss}); !s.ok()) return s;
-  if (Status s = ReadEnum(reader, kReprojectionModel, ReprojectionModelFromString, &o->reprojection_model);
-      !s.ok()) {
+  if (Status s = ReadEnum(reader, kReprojectionModel, ReprojectionModelFromString, &o->reprojection_model); !s.ok()) {
     return s;
   }
   return ReadEnum(reader, kRobustLoss, RobustLossFromString, &o->robust_loss);

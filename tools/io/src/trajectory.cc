@@ -172,9 +172,8 @@ Status CheckWritable(const std::string& path, const Trajectory& trajectory) {
       return Status::Error(path + ": pose " + std::to_string(i) + ": not finite");
     }
     if (i > 0 && trajectory[i].t_ns <= trajectory[i - 1].t_ns) {
-      return Status::Error(path + ": pose " + std::to_string(i) + ": timestamp " +
-                           std::to_string(trajectory[i].t_ns) + " is not after " +
-                           std::to_string(trajectory[i - 1].t_ns));
+      return Status::Error(path + ": pose " + std::to_string(i) + ": timestamp " + std::to_string(trajectory[i].t_ns) +
+                           " is not after " + std::to_string(trajectory[i - 1].t_ns));
     }
   }
   return Status::Ok();
@@ -196,8 +195,7 @@ StatusOr<TimestampNs> ParseSecondsToNs(std::string_view text) {
 std::string FormatNsAsSeconds(TimestampNs t_ns) {
   // Work on the unsigned magnitude so that INT64_MIN has a representable absolute value.
   const bool negative = t_ns < 0;
-  const std::uint64_t magnitude =
-      negative ? ~static_cast<std::uint64_t>(t_ns) + 1 : static_cast<std::uint64_t>(t_ns);
+  const std::uint64_t magnitude = negative ? ~static_cast<std::uint64_t>(t_ns) + 1 : static_cast<std::uint64_t>(t_ns);
   constexpr std::uint64_t kNs = 1000000000ULL;
   char fraction[16];
   std::snprintf(fraction, sizeof(fraction), "%09llu", static_cast<unsigned long long>(magnitude % kNs));

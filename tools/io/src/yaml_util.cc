@@ -33,16 +33,11 @@ std::string Quote(const std::string& text) { return "'" + text + "'"; }
 /// Short description of a node for "expected X, got Y" messages.
 std::string Describe(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Scalar:
-      return Quote(node.Scalar());
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    case YAML::NodeType::Null:
-      return "nothing";
-    case YAML::NodeType::Undefined:
-      break;
+    case YAML::NodeType::Scalar: return Quote(node.Scalar());
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a mapping";
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Undefined: break;
   }
   return "an undefined value";
 }
@@ -231,8 +226,7 @@ Status YamlReader::Get(const std::string& key, Eigen::VectorXd* value, int expec
   std::vector<double> values;
   if (Status s = SequenceToDoubles(*this, key, node, &values); !s.ok()) return s;
   if (expected_size >= 0 && static_cast<int>(values.size()) != expected_size) {
-    return Error(key, "expected " + std::to_string(expected_size) + " numbers, got " +
-                          std::to_string(values.size()));
+    return Error(key, "expected " + std::to_string(expected_size) + " numbers, got " + std::to_string(values.size()));
   }
   *value = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
   return Status::Ok();
@@ -262,8 +256,8 @@ Status YamlReader::GetMatrix(const std::string& key, int rows, int cols, Eigen::
       }
     }
     if (file_rows != rows || file_cols != cols) {
-      return Error(key, "expected a " + shape + " matrix, got " + std::to_string(file_rows) + "x" +
-                            std::to_string(file_cols));
+      return Error(
+          key, "expected a " + shape + " matrix, got " + std::to_string(file_rows) + "x" + std::to_string(file_cols));
     }
     if (Status s = Lookup(matrix, "data", &entry, &has); !s.ok()) return s;
     if (!has) return matrix.Error("data", "required key is missing");
@@ -294,8 +288,8 @@ Status YamlReader::GetMatrix(const std::string& key, int rows, int cols, Eigen::
                             std::to_string(data.size()));
     }
   }
-  *value = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(data.data(),
-                                                                                                     rows, cols);
+  *value =
+      Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(data.data(), rows, cols);
   return Status::Ok();
 }
 
@@ -310,8 +304,8 @@ Status YamlReader::CheckKnownKeys(const std::vector<std::string>& known) const {
     if (std::find(known.begin(), known.end(), key) != known.end()) continue;
     std::string list;
     for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-    return Status::Error(Where(source_, entry.first.Mark()) + ": " + FullKey(key) + ": unknown key (known: " +
-                         list + ")");
+    return Status::Error(Where(source_, entry.first.Mark()) + ": " + FullKey(key) + ": unknown key (known: " + list +
+                         ")");
   }
   return Status::Ok();
 }

@@ -50,7 +50,8 @@ Status GetInteger(const io::YamlReader& reader, const std::string& key, T* value
   std::string text;
   if (Status s = reader.GetRequired(key, &text); !s.ok()) return s;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), *value);
-  if (ec != std::errc() || end != text.data() + text.size()) return reader.Error(key, "expected an integer, got '" + text + "'");
+  if (ec != std::errc() || end != text.data() + text.size())
+    return reader.Error(key, "expected an integer, got '" + text + "'");
   return Status::Ok();
 }
 
@@ -59,7 +60,8 @@ StatusOr<CameraCalibration> ReadTruthCamera(const io::YamlReader& r) {
   std::string model;
   Eigen::VectorXd resolution;
   Eigen::MatrixXd T;
-  if (Status s = r.CheckKnownKeys({"name", "model", "resolution", "params", "T_b_c", "rate_hz", "td_s"}); !s.ok()) return s;
+  if (Status s = r.CheckKnownKeys({"name", "model", "resolution", "params", "T_b_c", "rate_hz", "td_s"}); !s.ok())
+    return s;
   if (Status s = r.GetRequired("name", &c.name); !s.ok()) return s;
   if (Status s = r.GetRequired("model", &model); !s.ok()) return s;
   StatusOr<CameraModelType> type = CameraModelTypeFromString(model);
@@ -91,7 +93,8 @@ Status WriteImages(const fs::path& mav0, const SimulatedSequence& sequence, cons
   for (size_t n = 0; n < total; ++n) {
     const FeatureFrame& frame = sequence.frames[n];
     renderer->Render(frame, &image);
-    const fs::path path = mav0 / ("cam" + std::to_string(frame.camera)) / "data" / (std::to_string(frame.t_ns) + ".png");
+    const fs::path path =
+        mav0 / ("cam" + std::to_string(frame.camera)) / "data" / (std::to_string(frame.t_ns) + ".png");
     if (!cv::imwrite(path.string(), image, png_params)) return Status::Error(path.string() + ": cannot write PNG");
     io::ImageRecord record;
     record.camera = frame.camera;
@@ -156,7 +159,8 @@ StatusOr<SimTruth> ReadTruth(const std::string& path) {
   StatusOr<YAML::Node> node = io::LoadYamlFile(path);
   if (!node.ok()) return node.status();
   const io::YamlReader r(*node, path);
-  if (Status s = r.CheckKnownKeys({"scale", "gravity_w", "time_origin_ns", "seed", "imu", "cameras"}); !s.ok()) return s;
+  if (Status s = r.CheckKnownKeys({"scale", "gravity_w", "time_origin_ns", "seed", "imu", "cameras"}); !s.ok())
+    return s;
   SimTruth t;
   Eigen::VectorXd v;
   if (Status s = r.GetRequired("scale", &t.scale); !s.ok()) return s;
@@ -172,12 +176,12 @@ StatusOr<SimTruth> ReadTruth(const std::string& path) {
     return s;
   }
   ImuNoise& n = t.rig.imu.noise;
-  for (const auto& [key, value] : std::vector<std::pair<const char*, double*>>{
-           {"rate_hz", &t.rig.imu.rate_hz},
-           {"gyroscope_noise_density", &n.gyro_noise_density},
-           {"gyroscope_random_walk", &n.gyro_random_walk},
-           {"accelerometer_noise_density", &n.accel_noise_density},
-           {"accelerometer_random_walk", &n.accel_random_walk}}) {
+  for (const auto& [key, value] :
+       std::vector<std::pair<const char*, double*>>{{"rate_hz", &t.rig.imu.rate_hz},
+                                                    {"gyroscope_noise_density", &n.gyro_noise_density},
+                                                    {"gyroscope_random_walk", &n.gyro_random_walk},
+                                                    {"accelerometer_noise_density", &n.accel_noise_density},
+                                                    {"accelerometer_random_walk", &n.accel_random_walk}}) {
     if (Status s = imu.GetRequired(key, value); !s.ok()) return s;
   }
   Eigen::VectorXd bg, ba;
@@ -189,7 +193,8 @@ StatusOr<SimTruth> ReadTruth(const std::string& path) {
   const YAML::Node cameras = r.node()["cameras"];
   if (!cameras.IsSequence() || cameras.size() == 0) return r.Error("cameras", "expected a non-empty list");
   for (size_t i = 0; i < cameras.size(); ++i) {
-    StatusOr<CameraCalibration> c = ReadTruthCamera(io::YamlReader(cameras[i], path, "cameras[" + std::to_string(i) + "]"));
+    StatusOr<CameraCalibration> c =
+        ReadTruthCamera(io::YamlReader(cameras[i], path, "cameras[" + std::to_string(i) + "]"));
     if (!c.ok()) return c.status();
     t.rig.cameras.push_back(*c);
   }
@@ -276,8 +281,10 @@ Status WriteSequence(const std::string& out_dir, const SimulatedSequence& sequen
     if (Status s = MakeDirs(mav0 / ("cam" + std::to_string(c)) / "data"); !s.ok()) return s;
   }
   if (Status s = io::WriteImuCsv((mav0 / "imu0" / "data.csv").string(), sequence.imu); !s.ok()) return s;
-  if (Status s = io::WriteImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), sequence.truth.imu); !s.ok()) return s;
-  if (Status s = io::WriteGroundTruthCsv((mav0 / "state_groundtruth_estimate0" / "data.csv").string(), sequence.groundtruth);
+  if (Status s = io::WriteImuSensorYaml((mav0 / "imu0" / "sensor.yaml").string(), sequence.truth.imu); !s.ok())
+    return s;
+  if (Status s =
+          io::WriteGroundTruthCsv((mav0 / "state_groundtruth_estimate0" / "data.csv").string(), sequence.groundtruth);
       !s.ok()) {
     return s;
   }

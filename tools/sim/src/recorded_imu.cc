@@ -112,8 +112,9 @@ StatusOr<double> EstimateGroundtruthDelay(const Trajectory& trajectory, Timestam
   for (int i = 0; i < static_cast<int>(costs.size()); ++i) {
     if (std::isfinite(costs[i]) && (best < 0 || costs[i] < costs[best])) best = i;
   }
-  if (best < 0) return Status::Error("the IMU and the groundtruth share less than two " + std::to_string(window_s) +
-                                     " s windows: they do not overlap in time");
+  if (best < 0)
+    return Status::Error("the IMU and the groundtruth share less than two " + std::to_string(window_s) +
+                         " s windows: they do not overlap in time");
   if (best == 0 || best + 1 == static_cast<int>(costs.size()) || !std::isfinite(costs[best - 1]) ||
       !std::isfinite(costs[best + 1])) {
     return Status::Error("the groundtruth-vs-IMU clock offset is outside +-" + std::to_string(1e3 * max_delay_s) +
@@ -128,7 +129,8 @@ StatusOr<double> EstimateGroundtruthDelay(const Trajectory& trajectory, Timestam
 StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOptions& options, HybridReport* report) {
   if (Status s = options.Validate(); !s.ok()) return s;
   if (scenario.trajectory.type != TrajectoryType::kGroundTruth) {
-    return Status::Error("imu_from: needs a groundtruth trajectory (scenario trajectory.type groundtruth or --trajectory)");
+    return Status::Error(
+        "imu_from: needs a groundtruth trajectory (scenario trajectory.type groundtruth or --trajectory)");
   }
   const std::string& groundtruth_path = scenario.trajectory.groundtruth_path;
   StatusOr<io::Trajectory> poses = io::ReadTrajectory(groundtruth_path);
@@ -147,8 +149,8 @@ StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOpt
     // To the end of the IMU, less the delay search range and a sample, when it ends first (the
     // spline itself stops at the groundtruth's end).
     const TimestampNs t0_ns = poses->front().t_ns + SecondsToNs(std::max(spline.start_s, spline.knot_spacing_s));
-    const double imu_left = NsToSeconds(recorded.records.back().t_ns - t0_ns) - options.max_delay_s -
-                            1.0 / scenario.imu.rate_hz;
+    const double imu_left =
+        NsToSeconds(recorded.records.back().t_ns - t0_ns) - options.max_delay_s - 1.0 / scenario.imu.rate_hz;
     if (imu_left > 0.0) spline.duration_s = imu_left;
   }
   TimestampNs groundtruth_origin_ns = 0;
@@ -158,7 +160,8 @@ StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOpt
 
   StatusOr<double> delay =
       EstimateGroundtruthDelay(*trajectory, groundtruth_origin_ns, recorded, options.window_s, options.max_delay_s);
-  if (!delay.ok()) return Status::Error(options.imu_path + " with " + groundtruth_path + ": " + delay.status().message());
+  if (!delay.ok())
+    return Status::Error(options.imu_path + " with " + groundtruth_path + ": " + delay.status().message());
   scenario.time_origin_ns = groundtruth_origin_ns - SecondsToNs(*delay);
   StatusOr<SimulatedSequence> sequence = SimulateFeatures(scenario, trajectory, &recorded);
   if (!sequence.ok()) return Status::Error(options.imu_path + ": " + sequence.status().message());
@@ -166,10 +169,10 @@ StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOpt
   const GyroAgreement agreement =
       MeasureGyroAgreement(*sequence->trajectory, sequence->time_origin_ns, recorded, options.window_s);
   if (!(agreement.median_deg <= options.max_median_error_deg)) {
-    return Status::Error(options.imu_path + " with " + groundtruth_path + ": the gyro disagrees with the groundtruth's " +
-                         "rotation by " + std::to_string(agreement.median_deg) + " deg median over " +
-                         std::to_string(options.window_s) + " s windows (limit " +
-                         std::to_string(options.max_median_error_deg) +
+    return Status::Error(options.imu_path + " with " + groundtruth_path +
+                         ": the gyro disagrees with the groundtruth's " + "rotation by " +
+                         std::to_string(agreement.median_deg) + " deg median over " + std::to_string(options.window_s) +
+                         " s windows (limit " + std::to_string(options.max_median_error_deg) +
                          "): is the IMU the one recorded along this groundtruth?");
   }
   if (report != nullptr) {

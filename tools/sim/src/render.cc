@@ -16,9 +16,9 @@ float AngleBetween(const float* a, const float* b) {
 /// The camera's pose and the box, in box coordinates (origin at the box's minimum corner: face
 /// coordinates come out directly and float keeps sub-micrometre precision).
 struct RowGeometry {
-  float r[9];           ///< R_w_c, row-major
-  float ox, oy, oz;     ///< camera centre
-  float sx, sy, sz;     ///< box size
+  float r[9];        ///< R_w_c, row-major
+  float ox, oy, oz;  ///< camera centre
+  float sx, sy, sz;  ///< box size
 };
 
 // The per-row loops take __restrict pointers (GCC, Clang and MSVC all support it): without them
@@ -81,7 +81,8 @@ Status RenderOptions::Validate() const {
   if (!(pixel_noise_sigma >= 0.0) || !std::isfinite(pixel_noise_sigma)) {
     return Status::Error("render.pixel_noise_sigma: must be >= 0");
   }
-  if (!(blur_sigma_px >= 0.0) || !std::isfinite(blur_sigma_px)) return Status::Error("render.blur_sigma_px: must be >= 0");
+  if (!(blur_sigma_px >= 0.0) || !std::isfinite(blur_sigma_px))
+    return Status::Error("render.blur_sigma_px: must be >= 0");
   if (!(exposure_amplitude >= 0.0 && exposure_amplitude < 1.0)) {
     return Status::Error("render.exposure_amplitude: must be in [0, 1)");
   }

@@ -40,9 +40,9 @@ Status Checked(const YamlReader& r, const Status& status) {
 }
 
 Status ParseCircle(const YamlReader& r, CircleTrajectoryOptions* o) {
-  if (Status s = r.CheckKnownKeys({"radius_m", "center_w", "vertical_amplitude_m", "vertical_cycles", "laps",
-                                   "duration_s", "roll_amplitude_rad", "roll_period_s", "pitch_amplitude_rad",
-                                   "pitch_period_s"});
+  if (Status s =
+          r.CheckKnownKeys({"radius_m", "center_w", "vertical_amplitude_m", "vertical_cycles", "laps", "duration_s",
+                            "roll_amplitude_rad", "roll_period_s", "pitch_amplitude_rad", "pitch_period_s"});
       !s.ok()) {
     return s;
   }
@@ -95,7 +95,8 @@ Status ParseTrajectory(const YamlReader& r, const std::string& base_dir, Traject
   if (Status s = g.CheckKnownKeys({"path", "knot_spacing_s", "start_s", "duration_s"}); !s.ok()) return s;
   std::string path;
   if (Status s = g.Get("path", &path); !s.ok()) return s;
-  if (!path.empty()) o->groundtruth_path = fs::path(path).is_absolute() ? path : (fs::path(base_dir) / path).lexically_normal().string();
+  if (!path.empty())
+    o->groundtruth_path = fs::path(path).is_absolute() ? path : (fs::path(base_dir) / path).lexically_normal().string();
   if (Status s = GetDoubles(g, {{"knot_spacing_s", &o->spline.knot_spacing_s},
                                 {"start_s", &o->spline.start_s},
                                 {"duration_s", &o->spline.duration_s}});
@@ -195,7 +196,8 @@ Status ParseCamera(const YamlReader& r, int index, SimCamera* camera) {
 }
 
 Status ParseScene(const YamlReader& r, SceneOptions* o) {
-  if (Status s = r.CheckKnownKeys({"kind", "min_size_m", "margin_m", "floor_clearance_m", "texture"}); !s.ok()) return s;
+  if (Status s = r.CheckKnownKeys({"kind", "min_size_m", "margin_m", "floor_clearance_m", "texture"}); !s.ok())
+    return s;
   std::string kind = ToString(o->kind);
   if (Status s = r.Get("kind", &kind); !s.ok()) return s;
   StatusOr<SceneKind> parsed = SceneKindFromString(kind);
@@ -238,7 +240,8 @@ Status ParseRender(const YamlReader& r, RenderOptions* o) {
 }
 
 Status ParseFeatures(const YamlReader& r, FeatureOptions* o) {
-  if (Status s = r.CheckKnownKeys({"landmarks_per_m2", "max_per_frame", "pixel_noise_sigma", "border_px", "min_depth_m"});
+  if (Status s =
+          r.CheckKnownKeys({"landmarks_per_m2", "max_per_frame", "pixel_noise_sigma", "border_px", "min_depth_m"});
       !s.ok()) {
     return s;
   }
@@ -259,7 +262,8 @@ Status GetUnsigned(const YamlReader& r, const std::string& key, T* value) {
   if (Status s = r.Get(key, &text); !s.ok() || text.empty()) return s;
   T parsed = 0;
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), parsed);
-  if (ec != std::errc() || end != text.data() + text.size()) return r.Error(key, "expected an integer, got '" + text + "'");
+  if (ec != std::errc() || end != text.data() + text.size())
+    return r.Error(key, "expected an integer, got '" + text + "'");
   *value = parsed;
   return Status::Ok();
 }
@@ -278,7 +282,8 @@ StatusOr<Scenario> ParseScenario(const YamlReader& r, const std::string& base_di
   if (Status s = r.Get("camera_margin_s", &sc.camera_margin_s); !s.ok()) return s;
   std::string rate = "imu";
   if (Status s = r.Get("groundtruth_rate", &rate); !s.ok()) return s;
-  if (rate != "imu" && rate != "camera") return r.Error("groundtruth_rate", "expected imu or camera, got '" + rate + "'");
+  if (rate != "imu" && rate != "camera")
+    return r.Error("groundtruth_rate", "expected imu or camera, got '" + rate + "'");
   sc.groundtruth_rate = rate == "imu" ? GroundTruthRate::kImu : GroundTruthRate::kCamera;
   if (Status s = ParseTrajectory(r.Child("trajectory"), base_dir, &sc.trajectory); !s.ok()) return s;
   if (Status s = ParseImu(r.Child("imu"), &sc.imu); !s.ok()) return s;

@@ -16,16 +16,10 @@ constexpr int kFloor = 0, kCeiling = 1, kXMin = 2, kXMax = 3, kYMin = 4, kYMax =
 void FaceAxes(int face, int* axis_a, int* axis_b, int* axis_n) {
   switch (face) {
     case kFloor:
-    case kCeiling:
-      *axis_a = 0, *axis_b = 1, *axis_n = 2;
-      return;
+    case kCeiling: *axis_a = 0, *axis_b = 1, *axis_n = 2; return;
     case kXMin:
-    case kXMax:
-      *axis_a = 1, *axis_b = 2, *axis_n = 0;
-      return;
-    default:
-      *axis_a = 0, *axis_b = 2, *axis_n = 1;
-      return;
+    case kXMax: *axis_a = 1, *axis_b = 2, *axis_n = 0; return;
+    default: *axis_a = 0, *axis_b = 2, *axis_n = 1; return;
   }
 }
 

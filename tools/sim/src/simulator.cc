@@ -43,12 +43,9 @@ Status ValidateCamera(const SimCamera& camera, int index) {
 
 StatusOr<std::unique_ptr<Trajectory>> MakeTrajectory(const TrajectoryOptions& options, TimestampNs* origin_ns) {
   switch (options.type) {
-    case TrajectoryType::kHuangCircle:
-      return MakeCircleTrajectory(options.circle);
-    case TrajectoryType::kRichRotation:
-      return MakeRichRotationTrajectory(options.rich_rotation);
-    case TrajectoryType::kGroundTruth:
-      return LoadSplineTrajectory(options.groundtruth_path, options.spline, origin_ns);
+    case TrajectoryType::kHuangCircle: return MakeCircleTrajectory(options.circle);
+    case TrajectoryType::kRichRotation: return MakeRichRotationTrajectory(options.rich_rotation);
+    case TrajectoryType::kGroundTruth: return LoadSplineTrajectory(options.groundtruth_path, options.spline, origin_ns);
   }
   return Status::Error("unknown trajectory type");
 }
@@ -149,7 +146,8 @@ class ImuErrorModel {
   Eigen::Vector3d gm_gyro_ = Eigen::Vector3d::Zero(), gm_accel_ = Eigen::Vector3d::Zero();
 };
 
-ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory, TimestampNs origin_ns, uint64_t seed) {
+ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory, TimestampNs origin_ns,
+                      uint64_t seed) {
   internal::Random rng(internal::DeriveSeed(seed, kImuStream));
   const double dt = 1.0 / options.rate_hz;
   const ImuNoise& noise = options.noise;
@@ -193,9 +191,11 @@ StatusOr<ImuStream> TakeRecordedImu(const RecordedImu& recorded, const ImuSimOpt
   const TimestampNs end_ns = origin_ns + SecondsToNs(trajectory.t_end());
   auto stamp_s = [](TimestampNs t) { return std::to_string(NsToSeconds(t)); };
   if (r.size() < 2 || r.front().t_ns > begin_ns + SecondsToNs(period) || r.back().t_ns < end_ns - SecondsToNs(period)) {
-    return Status::Error("recorded IMU: covers " + (r.empty() ? std::string("nothing") : stamp_s(r.front().t_ns) +
-                         " to " + stamp_s(r.back().t_ns) + " s") + " but the rendered span is " + stamp_s(begin_ns) +
-                         " to " + stamp_s(end_ns) + " s (absolute stamps): a shorter --duration_s or another IMU file");
+    return Status::Error(
+        "recorded IMU: covers " +
+        (r.empty() ? std::string("nothing") : stamp_s(r.front().t_ns) + " to " + stamp_s(r.back().t_ns) + " s") +
+        " but the rendered span is " + stamp_s(begin_ns) + " to " + stamp_s(end_ns) +
+        " s (absolute stamps): a shorter --duration_s or another IMU file");
   }
   const double rate = static_cast<double>(r.size() - 1) / NsToSeconds(r.back().t_ns - r.front().t_ns);
   if (std::abs(rate - options.rate_hz) > 0.01 * options.rate_hz) {
@@ -273,12 +273,9 @@ void Observe(const CameraModel& model, const FeatureOptions& options, const std:
 
 const char* ToString(TrajectoryType type) {
   switch (type) {
-    case TrajectoryType::kHuangCircle:
-      return "huang_circle";
-    case TrajectoryType::kRichRotation:
-      return "rich_rotation";
-    case TrajectoryType::kGroundTruth:
-      return "groundtruth";
+    case TrajectoryType::kHuangCircle: return "huang_circle";
+    case TrajectoryType::kRichRotation: return "rich_rotation";
+    case TrajectoryType::kGroundTruth: return "groundtruth";
   }
   return "unknown";
 }
@@ -292,10 +289,8 @@ StatusOr<TrajectoryType> TrajectoryTypeFromString(const std::string& name) {
 
 Status TrajectoryOptions::Validate() const {
   switch (type) {
-    case TrajectoryType::kHuangCircle:
-      return circle.Validate();
-    case TrajectoryType::kRichRotation:
-      return rich_rotation.Validate();
+    case TrajectoryType::kHuangCircle: return circle.Validate();
+    case TrajectoryType::kRichRotation: return rich_rotation.Validate();
     case TrajectoryType::kGroundTruth:
       if (groundtruth_path.empty()) return Status::Error("trajectory.groundtruth.path: required for groundtruth");
       return spline.Validate();
@@ -314,8 +309,10 @@ Status ImuSimOptions::Validate() const {
     if (!(v.frequency_hz > 0.0 && v.frequency_hz < rate_hz / 2.0)) {
       return Status::Error(at + "frequency_hz: must be in (0, rate_hz / 2)");
     }
-    if (!(v.bandwidth_hz > 0.0) || !std::isfinite(v.bandwidth_hz)) return Status::Error(at + "bandwidth_hz: must be > 0");
-    if (!non_negative(v.gyro_std) || !non_negative(v.accel_std)) return Status::Error(at + "gyro_std, accel_std: must be >= 0");
+    if (!(v.bandwidth_hz > 0.0) || !std::isfinite(v.bandwidth_hz))
+      return Status::Error(at + "bandwidth_hz: must be > 0");
+    if (!non_negative(v.gyro_std) || !non_negative(v.accel_std))
+      return Status::Error(at + "gyro_std, accel_std: must be >= 0");
   }
   const BiasInstability& b = bias_instability;
   if (!(b.correlation_time_s > 0.0) || !std::isfinite(b.correlation_time_s)) {
@@ -418,8 +415,8 @@ Scenario HuangCircleScenario(double td_s, uint64_t seed) {
   cam.calibration.height = 640;
   cam.calibration.params.resize(8);
   cam.calibration.params << 460.0, 460.0, 255.0, 255.0, 0.0, 0.0, 0.0, 0.0;
-  cam.calibration.T_b_c = Pose(Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())),
-                               Eigen::Vector3d(0.1, 0.04, 0.03));
+  cam.calibration.T_b_c =
+      Pose(Eigen::Matrix3d(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX())), Eigen::Vector3d(0.1, 0.04, 0.03));
   cam.calibration.rate_hz = 20.0;
   cam.calibration.td = td_s;
   s.cameras.push_back(cam);
@@ -503,7 +500,8 @@ StatusOr<SimulatedSequence> SimulateFeatures(const Scenario& scenario, std::shar
     return Status::Error("trajectory: " + std::to_string(traj.duration()) +
                          " s is too short for camera_margin_s = " + std::to_string(scenario.camera_margin_s));
   }
-  StatusOr<Scene> scene = Scene::FitToTrajectory(scenario.scene, traj, internal::DeriveSeed(scenario.seed, kSceneStream));
+  StatusOr<Scene> scene =
+      Scene::FitToTrajectory(scenario.scene, traj, internal::DeriveSeed(scenario.seed, kSceneStream));
   if (!scene.ok()) return scene.status();
   seq.scene = std::make_shared<const Scene>(std::move(scene).value());
 

@@ -30,8 +30,8 @@ void EulerToRotation(const EulerZyx& e, Eigen::Matrix3d* R_w_b, Eigen::Vector3d*
   const Eigen::Matrix3d Rx = RotX(e.angles.x());
   const Eigen::Matrix3d Ry = RotY(e.angles.y());
   *R_w_b = RotZ(e.angles.z()) * Ry * Rx;
-  *omega_b = Rx.transpose() * (Ry.transpose() * Eigen::Vector3d(0.0, 0.0, e.rates.z()) +
-                               Eigen::Vector3d(0.0, e.rates.y(), 0.0)) +
+  *omega_b = Rx.transpose() *
+                 (Ry.transpose() * Eigen::Vector3d(0.0, 0.0, e.rates.z()) + Eigen::Vector3d(0.0, e.rates.y(), 0.0)) +
              Eigen::Vector3d(e.rates.x(), 0.0, 0.0);
 }
 
@@ -60,8 +60,8 @@ class CircleTrajectory final : public Trajectory {
     TrajectoryState s;
     const Eigen::Vector3d p = o_.center_w + Eigen::Vector3d(r * std::cos(th), r * std::sin(th), A * std::sin(k * th));
     s.v_w_b = Eigen::Vector3d(-r * w * std::sin(th), r * w * std::cos(th), A * k * w * std::cos(k * th));
-    s.a_w_b = Eigen::Vector3d(-r * w * w * std::cos(th), -r * w * w * std::sin(th),
-                              -A * k * k * w * w * std::sin(k * th));
+    s.a_w_b =
+        Eigen::Vector3d(-r * w * w * std::cos(th), -r * w * w * std::sin(th), -A * k * k * w * w * std::sin(k * th));
     const Sinusoid roll = EvalSinusoid(o_.roll_amplitude_rad, o_.roll_period_s, 0.0, t);
     const Sinusoid pitch = EvalSinusoid(o_.pitch_amplitude_rad, o_.pitch_period_s, 0.0, t);
     EulerZyx e;
@@ -114,8 +114,7 @@ struct CubicBasis {
 CubicBasis UniformBasis(double u) {
   const double u2 = u * u, u3 = u2 * u;
   CubicBasis c;
-  c.b << (1 - u) * (1 - u) * (1 - u) / 6.0, (3 * u3 - 6 * u2 + 4) / 6.0, (-3 * u3 + 3 * u2 + 3 * u + 1) / 6.0,
-      u3 / 6.0;
+  c.b << (1 - u) * (1 - u) * (1 - u) / 6.0, (3 * u3 - 6 * u2 + 4) / 6.0, (-3 * u3 + 3 * u2 + 3 * u + 1) / 6.0, u3 / 6.0;
   c.db << -(1 - u) * (1 - u) / 2.0, (3 * u2 - 4 * u) / 2.0, (-3 * u2 + 2 * u + 1) / 2.0, u2 / 2.0;
   c.ddb << 1 - u, 3 * u - 2, -3 * u + 1, u;
   return c;

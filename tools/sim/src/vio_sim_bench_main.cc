@@ -4,8 +4,8 @@
 // Targets (issue 3): >= 30 frames/s, < 60 s.
 
 #include <chrono>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <string>
 
@@ -44,7 +44,8 @@ vio::sim::Scenario BenchScenario(double duration_s) {
 int Run() {
   cv::setNumThreads(1);
   // 1. Rendering speed.
-  vio::StatusOr<vio::sim::SimulatedSequence> seq = vio::sim::SimulateFeatures(BenchScenario(FLAGS_render_frames / 20.0));
+  vio::StatusOr<vio::sim::SimulatedSequence> seq =
+      vio::sim::SimulateFeatures(BenchScenario(FLAGS_render_frames / 20.0));
   if (!seq.ok()) {
     LOG(ERROR) << seq.status().message();
     return 1;
@@ -64,10 +65,11 @@ int Run() {
   const double render_wall = render_timer.WallSeconds();
   const double render_cpu = render_timer.CpuSeconds();
   const double fps = seq->frames.size() / render_cpu;
-  std::printf("render: %zu frames 752x480: %.1f frames/s CPU time (%.3f s), %.1f frames/s wall (%.3f s); "
-              "single thread, mean grey %.1f\n",
-              seq->frames.size(), fps, render_cpu, seq->frames.size() / render_wall, render_wall,
-              checksum / seq->frames.size());
+  std::printf(
+      "render: %zu frames 752x480: %.1f frames/s CPU time (%.3f s), %.1f frames/s wall (%.3f s); "
+      "single thread, mean grey %.1f\n",
+      seq->frames.size(), fps, render_cpu, seq->frames.size() / render_wall, render_wall,
+      checksum / seq->frames.size());
 
   // 2. A whole sequence written to disk.
   const bool temporary = FLAGS_out.empty();
@@ -87,9 +89,9 @@ int Run() {
   }
   const double write_cpu = write_timer.CpuSeconds();
   const double write_wall = write_timer.WallSeconds();
-  std::printf("sequence: %.0f s at 20 Hz (%zu frames, %zu IMU samples, PNG level %d) written in %.2f s CPU, %.2f s wall\n",
-              FLAGS_sequence_s, sequence->frames.size(), sequence->imu.size(), FLAGS_png_compression, write_cpu,
-              write_wall);
+  std::printf(
+      "sequence: %.0f s at 20 Hz (%zu frames, %zu IMU samples, PNG level %d) written in %.2f s CPU, %.2f s wall\n",
+      FLAGS_sequence_s, sequence->frames.size(), sequence->imu.size(), FLAGS_png_compression, write_cpu, write_wall);
   if (temporary) std::filesystem::remove_all(out);
   // The write target scales with the sequence length: 60 s of data in under 60 s.
   std::printf("targets (CPU time): render >= 30 frames/s: %s; written faster than real time: %s\n",

@@ -9,8 +9,8 @@
 // file are relative to the scenario file.
 
 #include <chrono>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -34,7 +34,8 @@ DEFINE_double(duration_s, 0.0,
 DEFINE_double(knot_spacing_s, 0.0,
               "Groundtruth trajectories: spline knot spacing (s) in place of the scenario's; not with --imu_from, "
               "which sets it from the groundtruth's pose interval.");
-DEFINE_double(td_ms, 0.0, "True time offset of camera 0 in ms: an image stamped t_cam was exposed at IMU time t_cam + td.");
+DEFINE_double(td_ms, 0.0,
+              "True time offset of camera 0 in ms: an image stamped t_cam was exposed at IMU time t_cam + td.");
 DEFINE_uint64(seed, 1, "Random seed (noise, landmarks, texture).");
 DEFINE_bool(features_only, false, "Write IMU, ground truth, truth.yaml and feature observations, no images.");
 DEFINE_int32(png_compression, 1, "PNG zlib level 0-9.");
@@ -58,7 +59,8 @@ vio::Status ApplyOverrides(vio::sim::Scenario* scenario) {
     t.groundtruth_path = FLAGS_trajectory;
   }
   if (IsSet("start_s")) {
-    if (t.type != TrajectoryType::kGroundTruth) return vio::Status::Error("--start_s: only for groundtruth trajectories");
+    if (t.type != TrajectoryType::kGroundTruth)
+      return vio::Status::Error("--start_s: only for groundtruth trajectories");
     t.spline.start_s = FLAGS_start_s;
   }
   if (IsSet("duration_s")) {
@@ -66,20 +68,17 @@ vio::Status ApplyOverrides(vio::sim::Scenario* scenario) {
       return vio::Status::Error("--duration_s: must be > 0");
     }
     switch (t.type) {
-      case TrajectoryType::kGroundTruth:
-        t.spline.duration_s = FLAGS_duration_s;
-        break;
+      case TrajectoryType::kGroundTruth: t.spline.duration_s = FLAGS_duration_s; break;
       case TrajectoryType::kHuangCircle:
         t.circle.laps *= FLAGS_duration_s / t.circle.duration_s;
         t.circle.duration_s = FLAGS_duration_s;
         break;
-      case TrajectoryType::kRichRotation:
-        t.rich_rotation.duration_s = FLAGS_duration_s;
-        break;
+      case TrajectoryType::kRichRotation: t.rich_rotation.duration_s = FLAGS_duration_s; break;
     }
   }
   if (IsSet("knot_spacing_s")) {
-    if (t.type != TrajectoryType::kGroundTruth) return vio::Status::Error("--knot_spacing_s: only for groundtruth trajectories");
+    if (t.type != TrajectoryType::kGroundTruth)
+      return vio::Status::Error("--knot_spacing_s: only for groundtruth trajectories");
     if (IsSet("imu_from")) return vio::Status::Error("--knot_spacing_s: --imu_from sets it from the groundtruth");
     t.spline.knot_spacing_s = FLAGS_knot_spacing_s;
   }
@@ -88,7 +87,8 @@ vio::Status ApplyOverrides(vio::sim::Scenario* scenario) {
   return scenario->Validate();
 }
 
-vio::StatusOr<vio::sim::SimulatedSequence> Simulate(const vio::sim::Scenario& scenario, vio::sim::HybridReport* hybrid) {
+vio::StatusOr<vio::sim::SimulatedSequence> Simulate(const vio::sim::Scenario& scenario,
+                                                    vio::sim::HybridReport* hybrid) {
   if (FLAGS_imu_from.empty()) return vio::sim::SimulateFeatures(scenario);
   vio::sim::HybridImuOptions options;
   options.imu_path = FLAGS_imu_from;
@@ -96,9 +96,9 @@ vio::StatusOr<vio::sim::SimulatedSequence> Simulate(const vio::sim::Scenario& sc
   if (sequence.ok()) {
     LOG(INFO) << "real IMU from " << FLAGS_imu_from << ": " << hybrid->imu_samples << " samples, knots every "
               << hybrid->knot_spacing_s << " s, groundtruth stamps " << 1e3 * hybrid->groundtruth_delay_s
-              << " ms late on the IMU clock (corrected), gyro vs rendered rotation over "
-              << hybrid->agreement.windows << " windows: median " << hybrid->agreement.median_deg << " deg, max "
-              << hybrid->agreement.max_deg << " deg";
+              << " ms late on the IMU clock (corrected), gyro vs rendered rotation over " << hybrid->agreement.windows
+              << " windows: median " << hybrid->agreement.median_deg << " deg, max " << hybrid->agreement.max_deg
+              << " deg";
   }
   return sequence;
 }
@@ -200,8 +200,9 @@ int Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("vio_sim --scenario FILE --out DIR [--trajectory FILE] [--start_s S] [--duration_s S] "
-                          "[--td_ms MS] [--seed N] [--features_only] [--imu_from IMU_CSV]");
+  gflags::SetUsageMessage(
+      "vio_sim --scenario FILE --out DIR [--trajectory FILE] [--start_s S] [--duration_s S] "
+      "[--td_ms MS] [--seed N] [--features_only] [--imu_from IMU_CSV]");
   gflags::ParseCommandLineFlags(&argc, &argv, true);
   FLAGS_logtostderr = true;
   google::InitGoogleLogging(argv[0]);

@@ -100,7 +100,7 @@ class FeatureTracker {
   std::vector<Eigen::Vector2d> normalized_;
   std::vector<FeatureId> ids_;
   std::vector<int> lengths_;
-  std::vector<cv::Point2f> prev_pts_;         ///< Previous pixel of each current track (for RANSAC).
+  std::vector<cv::Point2f> prev_pts_;  ///< Previous pixel of each current track (for RANSAC).
   std::vector<Eigen::Vector2d> prev_normalized_;
   std::vector<unsigned char> is_new_;
   /// Reference patch of each track and where it lies now (used with affine_refinement).

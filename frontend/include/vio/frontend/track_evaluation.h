@@ -22,8 +22,8 @@ namespace vio {
 /// the essential matrix is E = [p_a_b]x R_a_b with x_a^T E x_b = 0. Still defined for an almost
 /// pure rotation, but then the line direction follows the (noisy) baseline direction.
 /// nullopt when the baseline is exactly zero.
-std::optional<double> EpipolarDistancePx(const Eigen::Vector2d& x_a, const Eigen::Vector2d& x_b,
-                                         const Pose& T_a_b, double fx, double fy);
+std::optional<double> EpipolarDistancePx(const Eigen::Vector2d& x_a, const Eigen::Vector2d& x_b, const Pose& T_a_b,
+                                         double fx, double fy);
 
 /// Distance (pixels) between x_b and x_a rotated into b (ignores translation: exact only for
 /// distant points or a pure rotation). nullopt when the rotated bearing is behind camera b.

@@ -34,9 +34,8 @@ namespace vio {
 /// Preintegrates the IMU between consecutive keyframes over [t_k + td, t_{k+1} + td] at biases
 /// (bg, ba). `imu` must cover the first and last shifted stamps.
 StatusOr<std::vector<ImuPreintegration>> PreintegrateKeyframes(const std::vector<CameraKeyframe>& keyframes,
-                                                               const ImuBuffer& imu, double td,
-                                                               const ImuNoise& noise, const Eigen::Vector3d& bg,
-                                                               const Eigen::Vector3d& ba);
+                                                               const ImuBuffer& imu, double td, const ImuNoise& noise,
+                                                               const Eigen::Vector3d& bg, const Eigen::Vector3d& ba);
 
 /// Camera angular rates (rad/s, in each keyframe's camera frame) by central differences of the
 /// keyframe rotations (one-sided at the ends). Needs at least 2 keyframes.
@@ -61,7 +60,7 @@ LinearRotationResult SolveExtrinsicRotationLinear(const std::vector<Eigen::Quate
 /// Starting point and what is held fixed.
 struct GyroAlignmentGuess {
   Eigen::Quaterniond q_b_c = Eigen::Quaterniond::Identity();
-  double td = 0.0;                             ///< s
+  double td = 0.0;                               ///< s
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< rad/s
   bool estimate_rotation = true;
   bool use_linear_rotation = true;  ///< Replace q_b_c by the linear solution first.
@@ -106,12 +105,12 @@ struct VisualGyroRefinement {
 };
 
 /// Joint visual-gyroscope bundle adjustment: the SfM's reprojection errors (Cauchy loss, feature
-/// noise from the median SfM residual, at least GyroAlignmentOptions::min_feature_sigma_px) and stage 1's rotation residuals between consecutive
-/// keyframes, with the camera poses, points, R_b_c, the time-offset increment and bg free (first
-/// camera fixed; held fixed what `guess` holds fixed). The gyroscope's relative rotations are far
-/// more precise than a window of tracks on a near-planar scene, where rotation trades against
-/// translation; fixing that ambiguity sharpens both the rotations and the positions stage 2 needs.
-/// `frames`: the keyframes the SfM ran on; `stage1`: AlignGyroscope's result on `sfm.keyframes`.
+/// noise from the median SfM residual, at least GyroAlignmentOptions::min_feature_sigma_px) and stage 1's rotation
+/// residuals between consecutive keyframes, with the camera poses, points, R_b_c, the time-offset increment and bg free
+/// (first camera fixed; held fixed what `guess` holds fixed). The gyroscope's relative rotations are far more precise
+/// than a window of tracks on a near-planar scene, where rotation trades against translation; fixing that ambiguity
+/// sharpens both the rotations and the positions stage 2 needs. `frames`: the keyframes the SfM ran on; `stage1`:
+/// AlignGyroscope's result on `sfm.keyframes`.
 VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& frames, const SfmResult& sfm,
                                                const GyroAlignmentResult& stage1, const ImuBuffer& imu,
                                                const ImuNoise& noise, double focal_length_px,

@@ -16,10 +16,10 @@
 //   bg      [3]  rad/s.
 //   residual [3] whitened rotation error (sqrt_information * r).
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <ceres/manifold.h>
 #include <ceres/sized_cost_function.h>
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "vio/core/preintegration.h"
 
@@ -43,10 +43,8 @@ struct GyroRotationMeasurement {
   Eigen::Vector3d omega_ci = Eigen::Vector3d::Zero();  ///< Camera angular rate at t_i, in c_i (rad/s).
   Eigen::Vector3d omega_cj = Eigen::Vector3d::Zero();  ///< ... at t_j, in c_j.
 
-  static GyroRotationMeasurement FromPreintegration(const ImuPreintegration& pim,
-                                                    const Eigen::Quaterniond& q_ci_cj,
-                                                    const Eigen::Vector3d& omega_ci,
-                                                    const Eigen::Vector3d& omega_cj);
+  static GyroRotationMeasurement FromPreintegration(const ImuPreintegration& pim, const Eigen::Quaterniond& q_ci_cj,
+                                                    const Eigen::Vector3d& omega_ci, const Eigen::Vector3d& omega_cj);
 };
 
 /// Unwhitened residual r (radians) and, when `jacobians` is given, its tangent Jacobians.

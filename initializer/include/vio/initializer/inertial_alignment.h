@@ -42,7 +42,7 @@ struct InertialAlignmentInput {
 struct InertialAlignmentResult {
   InitFailure failure = InitFailure::kNone;
   std::string message;
-  double scale = 0.0;  ///< metres per SfM unit
+  double scale = 0.0;                               ///< metres per SfM unit
   Eigen::Vector3d g_c0 = Eigen::Vector3d::Zero();   ///< m/s^2, in c0
   Eigen::Vector3d p_b_c = Eigen::Vector3d::Zero();  ///< m, camera origin in b
   Eigen::Vector3d ba = Eigen::Vector3d::Zero();     ///< m/s^2 (stage 3 only)

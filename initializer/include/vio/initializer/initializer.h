@@ -62,7 +62,7 @@ std::string ToString(InitStatus status);
 
 /// Averages over a static period (IMU clock).
 struct StaticPrior {
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< Mean gyro (rad/s, in b).
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();        ///< Mean gyro (rad/s, in b).
   Eigen::Vector3d bg_sigma = Eigen::Vector3d::Zero();  ///< Std of that mean (rad/s).
   /// Unit gravity direction in b (opposite the mean specific force; ignores the accelerometer bias).
   Eigen::Vector3d gravity_direction_b = Eigen::Vector3d(0.0, 0.0, -1.0);

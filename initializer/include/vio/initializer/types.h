@@ -47,10 +47,10 @@ struct CameraKeyframe {
 /// Wall-clock compute time of one attempt, per stage (milliseconds).
 struct StageTimes {
   double sfm_ms = 0.0;
-  double gyro_ms = 0.0;      ///< Stage 1 (linear rotation + nonlinear alignment + compensation).
-  double joint_ms = 0.0;     ///< Joint visual-gyroscope bundle adjustment and stage 1 on its poses.
-  double linear_ms = 0.0;    ///< Stage 2.
-  double refine_ms = 0.0;    ///< Stage 3, velocities and hand-off.
+  double gyro_ms = 0.0;    ///< Stage 1 (linear rotation + nonlinear alignment + compensation).
+  double joint_ms = 0.0;   ///< Joint visual-gyroscope bundle adjustment and stage 1 on its poses.
+  double linear_ms = 0.0;  ///< Stage 2.
+  double refine_ms = 0.0;  ///< Stage 3, velocities and hand-off.
   double total_ms = 0.0;
 };
 

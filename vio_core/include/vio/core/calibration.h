@@ -23,11 +23,9 @@ struct CameraCalibration {
   Eigen::VectorXd params;  ///< See camera.h for the order per model.
   Pose T_b_c;              ///< Camera in IMU body frame: p_b = T_b_c * p_c (EuRoC's T_BS).
   double rate_hz = 20.0;
-  double td = 0.0;         ///< Time offset in seconds (see vio/core/time.h).
+  double td = 0.0;  ///< Time offset in seconds (see vio/core/time.h).
 
-  StatusOr<std::unique_ptr<CameraModel>> MakeModel() const {
-    return CameraModel::Create(model, width, height, params);
-  }
+  StatusOr<std::unique_ptr<CameraModel>> MakeModel() const { return CameraModel::Create(model, width, height, params); }
 };
 
 /// Checks the camera list of a consumer's sensors: at least one camera and at most `max_cameras`

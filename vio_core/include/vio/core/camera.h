@@ -62,8 +62,7 @@ class CameraModel {
   bool PixelToNormalized(const Eigen::Vector2d& uv, Eigen::Vector2d* xy) const;
 
   bool InImage(const Eigen::Vector2d& uv, double border = 0.0) const {
-    return uv.x() >= border && uv.y() >= border && uv.x() <= width_ - 1 - border &&
-           uv.y() <= height_ - 1 - border;
+    return uv.x() >= border && uv.y() >= border && uv.x() <= width_ - 1 - border && uv.y() <= height_ - 1 - border;
   }
 
  protected:

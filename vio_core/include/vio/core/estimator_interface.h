@@ -36,11 +36,11 @@ std::string ToString(EstimatorStatus status);
 /// Why the estimator failed (kNone while tracking).
 enum class EstimatorFailure {
   kNone,
-  kTooFewTracks,        ///< Too few usable landmarks (e.g. EstimatorOptions::min_tracked_landmarks).
-  kImuGap,              ///< IMU gap longer than allowed between two states.
-  kSolverFailed,        ///< The solver reported failure or a non-finite state.
-  kBiasImplausible,     ///< |ba| or |bg| beyond the configured bounds.
-  kStateJump,           ///< Position / rotation / velocity change between solves beyond bounds.
+  kTooFewTracks,     ///< Too few usable landmarks (e.g. EstimatorOptions::min_tracked_landmarks).
+  kImuGap,           ///< IMU gap longer than allowed between two states.
+  kSolverFailed,     ///< The solver reported failure or a non-finite state.
+  kBiasImplausible,  ///< |ba| or |bg| beyond the configured bounds.
+  kStateJump,        ///< Position / rotation / velocity change between solves beyond bounds.
 };
 /// snake_case, e.g. "too_few_tracks".
 std::string ToString(EstimatorFailure failure);
@@ -59,15 +59,15 @@ struct EstimatorFrameOutput {
   Pose T_b_c;
   double td = 0.0;  ///< current time-offset estimate (s)
   MarginalizationKind marginalization = MarginalizationKind::kNone;
-  int num_landmarks = 0;          ///< landmarks in the optimization
-  int num_outliers_removed = 0;   ///< observations removed after this solve
+  int num_landmarks = 0;         ///< landmarks in the optimization
+  int num_outliers_removed = 0;  ///< observations removed after this solve
   int solver_iterations = 0;
-  double solve_ms = 0.0;          ///< wall-clock of the solve
+  double solve_ms = 0.0;  ///< wall-clock of the solve
   /// Processor time of the solve (std::clock): equals solve_ms on an otherwise idle core, and
   /// stays meaningful when other processes share the CPU.
   double solve_cpu_ms = 0.0;
   double marginalization_ms = 0.0;
-  double total_ms = 0.0;          ///< the whole AddFrame()
+  double total_ms = 0.0;  ///< the whole AddFrame()
 };
 
 /// An IMU-rate propagation of the newest state (between frames).
@@ -82,8 +82,7 @@ class Estimator {
 
   /// Starts from the initializer's estimate; `frames` hold (at least) its keyframes' tracked frames,
   /// `imu` covers their IMU times.
-  virtual Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames,
-                       const ImuBuffer& imu) = 0;
+  virtual Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames, const ImuBuffer& imu) = 0;
   /// The next frame, with `imu` from the newest state on; an error Status when not tracking, on
   /// bad input, when the IMU has not reached the frame (kUnavailable), or when the frame fails it.
   virtual StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) = 0;

@@ -23,10 +23,10 @@ struct ImuSample {
 
 /// Continuous-time noise densities, as in EuRoC's imu0/sensor.yaml (defaults: ADIS16448 there).
 struct ImuNoise {
-  double gyro_noise_density = 1.6968e-4;   ///< rad / s / sqrt(Hz)
-  double gyro_random_walk = 1.9393e-5;     ///< rad / s^2 / sqrt(Hz)
-  double accel_noise_density = 2.0e-3;     ///< m / s^2 / sqrt(Hz)
-  double accel_random_walk = 3.0e-3;       ///< m / s^3 / sqrt(Hz)
+  double gyro_noise_density = 1.6968e-4;  ///< rad / s / sqrt(Hz)
+  double gyro_random_walk = 1.9393e-5;    ///< rad / s^2 / sqrt(Hz)
+  double accel_noise_density = 2.0e-3;    ///< m / s^2 / sqrt(Hz)
+  double accel_random_walk = 3.0e-3;      ///< m / s^3 / sqrt(Hz)
 
   /// Discrete white-noise standard deviation of one sample taken over `dt` seconds.
   double GyroSampleSigma(double dt) const;

@@ -23,12 +23,12 @@ struct KeyframeState {
 };
 
 struct InitEstimate {
-  Pose T_b_c;       ///< Camera in body (translation in metres).
-  double td = 0.0;  ///< s
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();  ///< rad/s
-  Eigen::Vector3d ba = Eigen::Vector3d::Zero();  ///< m/s^2
-  double scale = 0.0;                            ///< metres per SfM unit
-  Eigen::Vector3d g_c0 = Eigen::Vector3d::Zero();  ///< Gravity in the first keyframe's camera frame.
+  Pose T_b_c;                                                  ///< Camera in body (translation in metres).
+  double td = 0.0;                                             ///< s
+  Eigen::Vector3d bg = Eigen::Vector3d::Zero();                ///< rad/s
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero();                ///< m/s^2
+  double scale = 0.0;                                          ///< metres per SfM unit
+  Eigen::Vector3d g_c0 = Eigen::Vector3d::Zero();              ///< Gravity in the first keyframe's camera frame.
   Eigen::Quaterniond q_w_c0 = Eigen::Quaterniond::Identity();  ///< c0 into the gravity-aligned world.
   std::vector<KeyframeState> keyframes;
   std::map<FeatureId, Eigen::Vector3d> points_w;  ///< Triangulated, metric, in w.

@@ -10,7 +10,7 @@
 namespace vio {
 
 struct ParallaxResult {
-  int num_common = 0;           ///< Features present in both frames (matched by id).
+  int num_common = 0;  ///< Features present in both frames (matched by id).
   /// Mean displacement on the normalized image plane (unitless; multiply by the focal length for
   /// pixels, e.g. the tracker's focal_length_px()). Zero when num_common == 0.
   double mean_normalized = 0.0;

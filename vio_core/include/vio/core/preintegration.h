@@ -33,9 +33,9 @@ class ImuPreintegration {
  public:
   /// Integrates `samples` (IMU time, strictly increasing) over [t_begin, t_end] with the
   /// bias linearization point (bg, ba). The samples must cover [t_begin, t_end].
-  static StatusOr<ImuPreintegration> Create(const std::vector<ImuSample>& samples, double t_begin,
-                                            double t_end, const ImuNoise& noise,
-                                            const Eigen::Vector3d& bg, const Eigen::Vector3d& ba);
+  static StatusOr<ImuPreintegration> Create(const std::vector<ImuSample>& samples, double t_begin, double t_end,
+                                            const ImuNoise& noise, const Eigen::Vector3d& bg,
+                                            const Eigen::Vector3d& ba);
 
   double t_begin() const { return t_begin_; }
   double t_end() const { return t_end_; }
@@ -66,8 +66,8 @@ class ImuPreintegration {
   void Reintegrate(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba);
   /// Re-integrates when the bias change exceeds the thresholds (first order is then too coarse).
   /// Returns true when it re-integrated.
-  bool ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
-                           double gyro_threshold = 1e-2, double accel_threshold = 1e-1);
+  bool ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba, double gyro_threshold = 1e-2,
+                           double accel_threshold = 1e-1);
 
   /// Appends the interval of `next` (which must start where this ends and share this noise model)
   /// by re-integration, keeping this linearization point: used when a frame is dropped from a window.

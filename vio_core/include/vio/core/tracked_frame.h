@@ -30,17 +30,17 @@ struct FeatureObservation {
 
 /// What happened to the features of the previous frame, and how many were added.
 struct FrameStats {
-  int tracked = 0;           ///< Carried over from the previous frame (after all checks).
-  int detected = 0;          ///< New features.
-  int lost_klt = 0;          ///< LK failed, left the image, or landed in the mask.
-  int rejected_fb = 0;       ///< Failed the forward-backward check.
-  int rejected_ransac = 0;   ///< Outliers of the fundamental-matrix RANSAC.
-  int removed_crowded = 0;   ///< Converged onto an older track (closer than min_distance_px).
-  bool reset = false;        ///< Tracks were dropped (first frame or a time gap).
+  int tracked = 0;          ///< Carried over from the previous frame (after all checks).
+  int detected = 0;         ///< New features.
+  int lost_klt = 0;         ///< LK failed, left the image, or landed in the mask.
+  int rejected_fb = 0;      ///< Failed the forward-backward check.
+  int rejected_ransac = 0;  ///< Outliers of the fundamental-matrix RANSAC.
+  int removed_crowded = 0;  ///< Converged onto an older track (closer than min_distance_px).
+  bool reset = false;       ///< Tracks were dropped (first frame or a time gap).
 };
 
 struct TrackedFrame {
-  double t = 0.0;  ///< Camera-clock time (s) of the image.
+  double t = 0.0;                            ///< Camera-clock time (s) of the image.
   std::vector<FeatureObservation> features;  ///< Ordered by id.
   FrameStats stats;
 };

@@ -96,8 +96,8 @@ struct PipelineFrameOutput {
 struct PipelineStats {
   int frames_received = 0;
   int frames_rejected = 0;
-  int initializations = 0;    ///< Hand-overs to the estimator.
-  int resets = 0;             ///< Estimator failures followed by re-initialization.
+  int initializations = 0;       ///< Hand-overs to the estimator.
+  int resets = 0;                ///< Estimator failures followed by re-initialization.
   int initializer_restarts = 0;  ///< Initializer gave up (kFailed) or the hand-over failed.
   int imu_rejected = 0;
 };

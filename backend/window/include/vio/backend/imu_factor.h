@@ -13,8 +13,8 @@
 
 #include <memory>
 
-#include <Eigen/Core>
 #include <ceres/sized_cost_function.h>
+#include <Eigen/Core>
 
 #include "vio/core/imu.h"
 #include "vio/core/preintegration.h"

@@ -9,8 +9,8 @@
 // Jacobians are exact: PlusJacobian is the derivative of Plus at delta = 0 (not [I; 0]),
 // MinusJacobian the derivative of Minus(., x) at y = x.
 
-#include <Eigen/Core>
 #include <ceres/manifold.h>
+#include <Eigen/Core>
 
 #include "vio/backend/parameter_blocks.h"
 

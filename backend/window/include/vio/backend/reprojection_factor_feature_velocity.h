@@ -12,8 +12,8 @@
 // `sqrt_information` = focal length / pixel sigma. Evaluate returns false for a point at zero
 // depth in the target camera.
 
-#include <Eigen/Core>
 #include <ceres/sized_cost_function.h>
+#include <Eigen/Core>
 
 namespace vio {
 
@@ -21,7 +21,7 @@ namespace vio {
 struct VelocityObservation {
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();        ///< normalized image plane, undistorted
   Eigen::Vector2d velocity = Eigen::Vector2d::Zero();  ///< d uv / dt (normalized-plane units / s)
-  double td_ref = 0.0;  ///< s: the keyframe state is at IMU time t_cam + td_ref
+  double td_ref = 0.0;                                 ///< s: the keyframe state is at IMU time t_cam + td_ref
 };
 
 class ReprojectionFactorFeatureVelocity final : public ceres::SizedCostFunction<2, 7, 7, 7, 1, 1> {

@@ -16,8 +16,8 @@
 // `sqrt_information` = focal length / pixel sigma (1 / normalized-plane unit) makes the residual
 // read in pixel sigmas. Evaluate fails (returns false) for a point at zero depth in the target.
 
-#include <Eigen/Core>
 #include <ceres/sized_cost_function.h>
+#include <Eigen/Core>
 
 namespace vio {
 namespace backend_internal {
@@ -26,10 +26,10 @@ class CapturePoseCache;
 
 /// Observation of a landmark in one keyframe and the constant motion used to shift it in time.
 struct InterpolatedObservation {
-  Eigen::Vector2d uv = Eigen::Vector2d::Zero();           ///< normalized image plane, undistorted
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();              ///< normalized image plane, undistorted
   Eigen::Vector3d angular_rate_b = Eigen::Vector3d::Zero();  ///< rad/s, in b, bias corrected
   Eigen::Vector3d velocity_b = Eigen::Vector3d::Zero();      ///< m/s, R_w_b^T v_w_b
-  double td_ref = 0.0;  ///< s: the keyframe state is at IMU time t_cam + td_ref
+  double td_ref = 0.0;                                       ///< s: the keyframe state is at IMU time t_cam + td_ref
 };
 
 class ReprojectionFactorImuInterp final : public ceres::SizedCostFunction<2, 7, 7, 7, 1, 1> {
@@ -38,8 +38,7 @@ class ReprojectionFactorImuInterp final : public ceres::SizedCostFunction<2, 7, 
   /// capture poses of the two states shared by every factor that sees them, filled once per
   /// evaluation point (estimator-internal); used only when they match the parameters exactly.
   ReprojectionFactorImuInterp(const InterpolatedObservation& host, const InterpolatedObservation& target,
-                              double sqrt_information,
-                              const backend_internal::CapturePoseCache* host_capture = nullptr,
+                              double sqrt_information, const backend_internal::CapturePoseCache* host_capture = nullptr,
                               const backend_internal::CapturePoseCache* target_capture = nullptr);
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override;

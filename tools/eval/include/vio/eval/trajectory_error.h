@@ -60,7 +60,6 @@ struct RelativeError {
 /// Without `lengths_m`, a ground-truth path of zero length gives no entries.
 /// `groundtruth` and `aligned_estimate` must have equal sizes (pairs from AssociateByStamp).
 StatusOr<std::vector<RelativeError>> ComputeRpe(const io::Trajectory& groundtruth,
-                                                const io::Trajectory& aligned_estimate,
-                                                const RpeOptions& options);
+                                                const io::Trajectory& aligned_estimate, const RpeOptions& options);
 
 }  // namespace vio::eval

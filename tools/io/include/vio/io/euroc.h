@@ -77,11 +77,10 @@ StatusOr<std::vector<ImuRecord>> ReadImuCsv(const std::string& path, ReadMode mo
                                             ReadReport* report = nullptr);
 /// Image list of one camera; record paths are `image_dir`/filename. `check_files` drops (and
 /// reports, in either mode) rows whose PNG is missing.
-StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, const std::string& image_dir,
-                                                int camera, ReadMode mode = ReadMode::kStrict,
-                                                ReadReport* report = nullptr, bool check_files = true);
-StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& path,
-                                                            ReadMode mode = ReadMode::kStrict,
+StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, const std::string& image_dir, int camera,
+                                                ReadMode mode = ReadMode::kStrict, ReadReport* report = nullptr,
+                                                bool check_files = true);
+StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& path, ReadMode mode = ReadMode::kStrict,
                                                             ReadReport* report = nullptr);
 
 /// Camera and IMU sensor.yaml files (tolerates OpenCV's leading "%YAML:1.0" line). Camera:

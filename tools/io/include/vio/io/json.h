@@ -22,10 +22,10 @@ class Json {
 
   /// null.
   Json() = default;
-  Json(std::nullptr_t) {}  // NOLINT: implicit by design, like the constructors below
-  Json(bool value) : type_(Type::kBool), bool_(value) {}                  // NOLINT
-  Json(double value) : type_(Type::kDouble), double_(value) {}            // NOLINT
-  Json(const char* value) : type_(Type::kString), string_(value) {}       // NOLINT
+  Json(std::nullptr_t) {}                                 // NOLINT: implicit by design, like the constructors below
+  Json(bool value) : type_(Type::kBool), bool_(value) {}  // NOLINT
+  Json(double value) : type_(Type::kDouble), double_(value) {}                  // NOLINT
+  Json(const char* value) : type_(Type::kString), string_(value) {}             // NOLINT
   Json(std::string value) : type_(Type::kString), string_(std::move(value)) {}  // NOLINT
   /// Any integer type except bool; unsigned values above INT64_MAX are stored as double.
   template <typename T, typename = std::enable_if_t<std::is_integral_v<T> && !std::is_same_v<T, bool>>>
@@ -67,7 +67,7 @@ class Json {
   std::int64_t integer_ = 0;
   double double_ = 0.0;
   std::string string_;
-  std::vector<Json> items_;       ///< Array elements or object values.
+  std::vector<Json> items_;        ///< Array elements or object values.
   std::vector<std::string> keys_;  ///< Object keys, parallel to items_.
 };
 

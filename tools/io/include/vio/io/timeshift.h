@@ -24,7 +24,7 @@ struct CameraTimeShift {
 
 /// Contents of <out>/timeshift.yaml.
 struct TimeShiftRecord {
-  std::string source_dataset;  ///< Absolute path of the dataset that was copied.
+  std::string source_dataset;            ///< Absolute path of the dataset that was copied.
   std::vector<CameraTimeShift> cameras;  ///< Every camera of the copy, shifted or not.
 
   /// The entry of `camera` ("cam1"); nullptr when the copy has no such camera.

@@ -29,7 +29,7 @@ struct ImuResidualOptions {
 
 /// One sensor (gyroscope in rad/s, accelerometer in m/s^2).
 struct SensorResidualStats {
-  Eigen::Vector3d std = Eigen::Vector3d::Zero();  ///< Per axis, about the mean.
+  Eigen::Vector3d std = Eigen::Vector3d::Zero();   ///< Per axis, about the mean.
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();  ///< Per axis (a bias error the truth misses).
   /// Per window of integration_windows_s: RMS over windows of the norm of the integrated residual
   /// less its mean (rad for the gyroscope, m/s for the accelerometer).

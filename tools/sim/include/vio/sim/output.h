@@ -64,9 +64,9 @@ struct CameraTruth {
 StatusOr<CameraTruth> LookupCameraTruth(const std::string& root, const CameraCalibration& sensor_yaml);
 
 struct WriteOptions {
-  bool images = true;         ///< Render and write PNGs (false: feature-level mode).
-  bool features = true;       ///< Write features.csv and landmarks.csv.
-  int png_compression = 1;    ///< zlib level 0-9; 1 is fast and still compact for these textures.
+  bool images = true;       ///< Render and write PNGs (false: feature-level mode).
+  bool features = true;     ///< Write features.csv and landmarks.csv.
+  int png_compression = 1;  ///< zlib level 0-9; 1 is fast and still compact for these textures.
   RenderOptions render;
 
   Status Validate() const;

@@ -26,9 +26,9 @@
 namespace vio::sim {
 
 struct HybridImuOptions {
-  std::string imu_path;                  ///< EuRoC imu0/data.csv recorded along the groundtruth.
-  double window_s = 0.2;                 ///< Length of the windows over which rotations are compared.
-  double max_delay_s = 0.02;             ///< Search range of the groundtruth-vs-IMU clock offset.
+  std::string imu_path;       ///< EuRoC imu0/data.csv recorded along the groundtruth.
+  double window_s = 0.2;      ///< Length of the windows over which rotations are compared.
+  double max_delay_s = 0.02;  ///< Search range of the groundtruth-vs-IMU clock offset.
   /// A hybrid whose median window error exceeds this is refused: the IMU is not the one that flew the
   /// groundtruth (another sequence, a shifted file). Dense knots give about 0.05 deg on EuRoC.
   double max_median_error_deg = 0.2;
@@ -59,9 +59,9 @@ StatusOr<double> EstimateGroundtruthDelay(const Trajectory& trajectory, Timestam
 
 /// What SimulateHybrid did.
 struct HybridReport {
-  double knot_spacing_s = 0.0;    ///< The groundtruth's median pose interval.
+  double knot_spacing_s = 0.0;       ///< The groundtruth's median pose interval.
   double groundtruth_delay_s = 0.0;  ///< EstimateGroundtruthDelay's d.
-  GyroAgreement agreement;        ///< Of the written sequence (IMU clock).
+  GyroAgreement agreement;           ///< Of the written sequence (IMU clock).
   int imu_samples = 0;
 };
 
@@ -70,7 +70,6 @@ struct HybridReport {
 /// scenario's knot_spacing_s is replaced); a zero spline duration means to the end of the
 /// groundtruth or of the IMU, whichever comes first. Errors name the file: unreadable, an IMU that
 /// does not cover the span, or one that disagrees with the groundtruth's motion.
-StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOptions& options,
-                                           HybridReport* report);
+StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOptions& options, HybridReport* report);
 
 }  // namespace vio::sim

@@ -22,8 +22,8 @@ namespace vio::sim {
 
 /// Image-level effects applied after the noise-free rendering (all off by default).
 struct RenderOptions {
-  double pixel_noise_sigma = 0.0;     ///< Additive Gaussian noise, grey levels.
-  double blur_sigma_px = 0.0;         ///< Gaussian blur, pixels (0 = none).
+  double pixel_noise_sigma = 0.0;  ///< Additive Gaussian noise, grey levels.
+  double blur_sigma_px = 0.0;      ///< Gaussian blur, pixels (0 = none).
   /// Exposure change: grey values scale by 1 + amplitude * sin(2 pi t / period), t the exposure time.
   double exposure_amplitude = 0.0;
   double exposure_period_s = 8.0;

@@ -33,10 +33,10 @@ struct TextureOptions {
   /// Side of the coarsest cells in metres; <= 0 picks 1/16 of the box's shortest horizontal side,
   /// which suits viewing distances from about 0.5 m to the far wall.
   double base_cell_m = 0.0;
-  int levels = 3;              ///< Number of superposed cell grids.
-  double level_ratio = 3.0;    ///< Cell-size ratio between consecutive levels (> 1).
-  double level_gain = 0.55;    ///< Weight of level l+1 relative to level l, in (0, 1].
-  double min_grey = 20.0;      ///< Intensity range of the texture, 8-bit grey levels.
+  int levels = 3;            ///< Number of superposed cell grids.
+  double level_ratio = 3.0;  ///< Cell-size ratio between consecutive levels (> 1).
+  double level_gain = 0.55;  ///< Weight of level l+1 relative to level l, in (0, 1].
+  double min_grey = 20.0;    ///< Intensity range of the texture, 8-bit grey levels.
   double max_grey = 235.0;
 
   Status Validate() const;
@@ -48,8 +48,8 @@ struct SceneOptions {
   SceneKind kind = SceneKind::kRoom;
   /// <= 0 components take the kind's default: room 8 x 8 x 4 m, hall 30 x 30 x 10 m.
   Eigen::Vector3d min_size_m = Eigen::Vector3d::Zero();
-  double margin_m = -1.0;           ///< < 0: room 2 m, hall 8 m.
-  double floor_clearance_m = 1.5;   ///< Floor distance below the lowest body position.
+  double margin_m = -1.0;          ///< < 0: room 2 m, hall 8 m.
+  double floor_clearance_m = 1.5;  ///< Floor distance below the lowest body position.
   TextureOptions texture;
 
   Status Validate() const;
@@ -75,8 +75,7 @@ class Scene {
   static StatusOr<Scene> Create(const Eigen::Vector3d& box_min, const Eigen::Vector3d& box_max,
                                 const TextureOptions& texture, uint64_t seed);
   /// Box fitted around `trajectory` as SceneOptions describes.
-  static StatusOr<Scene> FitToTrajectory(const SceneOptions& options, const Trajectory& trajectory,
-                                         uint64_t seed);
+  static StatusOr<Scene> FitToTrajectory(const SceneOptions& options, const Trajectory& trajectory, uint64_t seed);
 
   const Eigen::AlignedBox3d& box() const { return box_; }
   const SceneFace& face(int index) const { return faces_[index]; }

@@ -51,8 +51,8 @@ struct TrajectoryOptions {
 /// resonator (a pole pair at frequency_hz with -3 dB width bandwidth_hz, zeros at DC and Nyquist: it adds
 /// almost nothing to a long integration), scaled to the given standard deviation per axis.
 struct VibrationMode {
-  double frequency_hz = 0.0;  ///< In (0, rate_hz / 2).
-  double bandwidth_hz = 0.0;  ///< > 0.
+  double frequency_hz = 0.0;                            ///< In (0, rate_hz / 2).
+  double bandwidth_hz = 0.0;                            ///< > 0.
   Eigen::Vector3d gyro_std = Eigen::Vector3d::Zero();   ///< rad/s, per axis of b.
   Eigen::Vector3d accel_std = Eigen::Vector3d::Zero();  ///< m/s^2, per axis of b.
 };
@@ -68,9 +68,9 @@ struct BiasInstability {
 
 struct ImuSimOptions {
   double rate_hz = 200.0;
-  ImuNoise noise;                      ///< Continuous-time densities (defaults: EuRoC ADIS16448).
-  bool add_noise = true;               ///< White noise on every sample.
-  bool add_bias_random_walk = true;    ///< Biases drift from (bg0, ba0) with the random-walk densities.
+  ImuNoise noise;                                 ///< Continuous-time densities (defaults: EuRoC ADIS16448).
+  bool add_noise = true;                          ///< White noise on every sample.
+  bool add_bias_random_walk = true;               ///< Biases drift from (bg0, ba0) with the random-walk densities.
   Eigen::Vector3d bg0 = Eigen::Vector3d::Zero();  ///< Initial gyro bias, rad/s, in b.
   Eigen::Vector3d ba0 = Eigen::Vector3d::Zero();  ///< Initial accelerometer bias, m/s^2, in b.
   /// Errors beyond the datasheet model, fitted to a real MAV IMU in configs/sim/euroc_room_real_imu_model.yaml;
@@ -88,10 +88,10 @@ struct SimCamera {
 };
 
 struct FeatureOptions {
-  double landmarks_per_m2 = 50.0;    ///< Landmark density on the walls.
-  int max_per_frame = 500;           ///< Cap per image (Huang et al.); a fixed random priority keeps tracks stable.
-  double pixel_noise_sigma = 1.0;    ///< Std of the noisy observations, pixels.
-  double border_px = 2.0;            ///< Observations closer than this to the image edge are dropped.
+  double landmarks_per_m2 = 50.0;  ///< Landmark density on the walls.
+  int max_per_frame = 500;         ///< Cap per image (Huang et al.); a fixed random priority keeps tracks stable.
+  double pixel_noise_sigma = 1.0;  ///< Std of the noisy observations, pixels.
+  double border_px = 2.0;          ///< Observations closer than this to the image edge are dropped.
   double min_depth_m = 0.1;
 
   Status Validate() const;
@@ -145,10 +145,10 @@ struct FeatureObservation {
 
 struct FeatureFrame {
   int camera = 0;
-  int index = 0;                  ///< Frame number within its camera.
-  TimestampNs t_ns = 0;           ///< Camera-clock stamp, as written in cam<i>/data.csv.
-  double t_exposure = 0.0;        ///< IMU-clock exposure time, s relative to the origin: stamp + td.
-  Pose T_w_c;                     ///< True camera pose at the exposure.
+  int index = 0;            ///< Frame number within its camera.
+  TimestampNs t_ns = 0;     ///< Camera-clock stamp, as written in cam<i>/data.csv.
+  double t_exposure = 0.0;  ///< IMU-clock exposure time, s relative to the origin: stamp + td.
+  Pose T_w_c;               ///< True camera pose at the exposure.
   std::vector<FeatureObservation> obs;
 };
 
@@ -165,7 +165,7 @@ struct SimulatedSequence {
   std::vector<io::GroundTruthRecord> groundtruth;  ///< Pose, velocity, true biases (17 EuRoC columns).
   /// Every camera's frames, ordered by stamp (camera index on ties).
   std::vector<FeatureFrame> frames;
-  std::vector<Landmark> landmarks;                 ///< Indexed by id.
+  std::vector<Landmark> landmarks;  ///< Indexed by id.
 
   /// Seconds relative to the origin of an absolute stamp, and back.
   double ToSeconds(TimestampNs t_ns) const { return NsToSeconds(t_ns - time_origin_ns); }

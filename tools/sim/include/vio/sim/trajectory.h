@@ -21,10 +21,10 @@ namespace vio::sim {
 
 /// Kinematic state of the body frame b in the world frame w at one instant.
 struct TrajectoryState {
-  Pose T_w_b;                                          ///< p_w = T_w_b * p_b
-  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();     ///< m/s, in w
-  Eigen::Vector3d a_w_b = Eigen::Vector3d::Zero();     ///< m/s^2, in w (gravity not included)
-  Eigen::Vector3d omega_b = Eigen::Vector3d::Zero();   ///< angular rate of b w.r.t. w, in b, rad/s
+  Pose T_w_b;                                         ///< p_w = T_w_b * p_b
+  Eigen::Vector3d v_w_b = Eigen::Vector3d::Zero();    ///< m/s, in w
+  Eigen::Vector3d a_w_b = Eigen::Vector3d::Zero();    ///< m/s^2, in w (gravity not included)
+  Eigen::Vector3d omega_b = Eigen::Vector3d::Zero();  ///< angular rate of b w.r.t. w, in b, rad/s
 };
 
 class Trajectory {
@@ -60,9 +60,9 @@ struct CircleTrajectoryOptions {
   Eigen::Vector3d center_w = Eigen::Vector3d(0.0, 0.0, 1.5);  ///< m
   /// The paper gives only radius and length: A * k = 4 m makes one lap exactly 25.527 m long.
   double vertical_amplitude_m = 1.0;
-  double vertical_cycles = 4.0;          ///< Vertical oscillations per lap.
+  double vertical_cycles = 4.0;  ///< Vertical oscillations per lap.
   double laps = 1.0;
-  double duration_s = 20.0;              ///< Time for all laps.
+  double duration_s = 20.0;  ///< Time for all laps.
   double roll_amplitude_rad = 0.15;
   double roll_period_s = 3.1;
   double pitch_amplitude_rad = 0.12;
@@ -75,14 +75,14 @@ struct CircleTrajectoryOptions {
 /// strong rotation about every body axis, for calibration observability tests.
 ///   p_i(t) = center_i + A_i sin(2 pi t / P_i + phase_i),   angle_i(t) = B_i sin(2 pi t / Q_i + psi_i)
 struct RichRotationTrajectoryOptions {
-  Eigen::Vector3d center_w = Eigen::Vector3d(0.0, 0.0, 1.5);       ///< m
-  Eigen::Vector3d amplitude_m = Eigen::Vector3d(1.5, 1.2, 0.4);     ///< A (x, y, z)
-  Eigen::Vector3d period_s = Eigen::Vector3d(7.0, 5.0, 3.0);        ///< P (x, y, z)
-  Eigen::Vector3d phase_rad = Eigen::Vector3d(0.0, 0.7, 1.9);       ///< phase (x, y, z)
+  Eigen::Vector3d center_w = Eigen::Vector3d(0.0, 0.0, 1.5);     ///< m
+  Eigen::Vector3d amplitude_m = Eigen::Vector3d(1.5, 1.2, 0.4);  ///< A (x, y, z)
+  Eigen::Vector3d period_s = Eigen::Vector3d(7.0, 5.0, 3.0);     ///< P (x, y, z)
+  Eigen::Vector3d phase_rad = Eigen::Vector3d(0.0, 0.7, 1.9);    ///< phase (x, y, z)
   /// B for (roll, pitch, yaw)
   Eigen::Vector3d angle_amplitude_rad = Eigen::Vector3d(0.35, 0.3, 0.8);
-  Eigen::Vector3d angle_period_s = Eigen::Vector3d(2.3, 2.9, 6.1);  ///< Q for (roll, pitch, yaw)
-  Eigen::Vector3d angle_phase_rad = Eigen::Vector3d(0.3, 1.1, 0.0); ///< psi for (roll, pitch, yaw)
+  Eigen::Vector3d angle_period_s = Eigen::Vector3d(2.3, 2.9, 6.1);   ///< Q for (roll, pitch, yaw)
+  Eigen::Vector3d angle_phase_rad = Eigen::Vector3d(0.3, 1.1, 0.0);  ///< psi for (roll, pitch, yaw)
   double duration_s = 30.0;
 
   Status Validate() const;
@@ -95,9 +95,9 @@ struct RichRotationTrajectoryOptions {
 /// further: this removes Vicon jitter so accelerations stay realistic, at the cost of a bias of about
 /// h^2/6 * |a| against the input (3 mm at h = 0.1 s, 2 m/s^2). The spline itself is the truth.
 struct SplineFitOptions {
-  double knot_spacing_s = 0.1;   ///< h
-  double start_s = 0.0;          ///< Offset of t = 0 after the first input pose.
-  double duration_s = 0.0;       ///< 0: up to the last input pose.
+  double knot_spacing_s = 0.1;  ///< h
+  double start_s = 0.0;         ///< Offset of t = 0 after the first input pose.
+  double duration_s = 0.0;      ///< 0: up to the last input pose.
 
   Status Validate() const;
 };
@@ -114,8 +114,7 @@ StatusOr<std::unique_ptr<Trajectory>> FitSplineTrajectory(const vio::io::Traject
                                                           TimestampNs* origin_ns = nullptr);
 
 /// Reads a TUM or EuRoC groundtruth file (vio::io::ReadTrajectory) and fits it.
-StatusOr<std::unique_ptr<Trajectory>> LoadSplineTrajectory(const std::string& path,
-                                                           const SplineFitOptions& options,
+StatusOr<std::unique_ptr<Trajectory>> LoadSplineTrajectory(const std::string& path, const SplineFitOptions& options,
                                                            TimestampNs* origin_ns = nullptr);
 
 /// Axis-aligned bounding box of the body positions, sampled every `step_s` seconds.
