@@ -4,6 +4,12 @@
 # errors naming file, line and key. Sensor calibration is not here: it comes from the dataset's
 # sensor.yaml files (or is estimated online).
 
+# Estimator after the initializer (vio::PipelineOptions::estimator): window = the Ceres sliding
+# window (monocular: camera 0 only; its options are the `backend:` section below) | msckf = the
+# multi-camera MSCKF (backend/msckf; not built yet, selecting it is an error). vio_run's --backend
+# overrides this key.
+estimator: window
+
 # Visual frontend (vio::FrontendOptions): per-camera KLT tracking. Defaults suit EuRoC
 # (752x480, 20 Hz). Every key is optional; unknown keys are errors.
 frontend:

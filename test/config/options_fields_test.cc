@@ -92,6 +92,21 @@ TEST(OptionsFields, EveryFieldOfEveryOptionsStructIsInItsYamlTable) {
   EXPECT_GE(structs_checked, 8);
 }
 
+TEST(OptionsFields, EveryTopLevelFieldOfPipelineOptionsIsATopLevelKey) {
+  // PipelineOptions' own fields with a default (the estimator choice) are top-level keys; its
+  // sections are checked above.
+  const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
+  const std::string header = std::string(VIO_SOURCE_DIR) + "/backend/pipeline/include/vio/backend/pipeline_options.h";
+  const std::map<std::string, std::vector<std::string>> structs = FieldsWithDefaults(header);
+  ASSERT_EQ(structs.count("PipelineOptions"), 1u) << header;
+  const std::vector<std::string>& fields = structs.at("PipelineOptions");
+  EXPECT_NE(std::find(fields.begin(), fields.end(), "estimator"), fields.end()) << "the header parse found no field";
+  for (const std::string& f : fields) {
+    EXPECT_TRUE(all[f] && all[f].IsScalar()) << "PipelineOptions::" << f << " (" << header
+                                             << ") is not a top-level key of the YAML, so no config file can set it";
+  }
+}
+
 TEST(OptionsFields, TheHeaderParseFindsFieldsAndSkipsSections) {
   const std::map<std::string, std::vector<std::string>> backend =
       FieldsWithDefaults(std::string(VIO_SOURCE_DIR) + "/backend/window/include/vio/backend/options.h");

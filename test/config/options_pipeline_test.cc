@@ -37,6 +37,31 @@ TEST(OptionsPipeline, ShippedConfigSetsEveryFieldExplicitly) {
   }
 }
 
+TEST(OptionsPipeline, ShippedConfigSetsTheEstimatorChoice) {
+  const YAML::Node shipped = LoadYamlFile(kShippedConfig).value();
+  ASSERT_TRUE(shipped["estimator"]) << "estimator: is missing from " << kShippedConfig;
+  EXPECT_EQ(shipped["estimator"].as<std::string>(), "window");
+}
+
+TEST(OptionsPipeline, EstimatorKeyChoosesTheBackend) {
+  EXPECT_EQ(LoadPipelineOptions("").value().estimator, EstimatorKind::kWindow);
+  const std::string path = WriteConfig("pipeline_estimator", "estimator: msckf\nbackend:\n  estimator: {}\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  EXPECT_EQ(options->estimator, EstimatorKind::kMsckf);
+  EXPECT_EQ(YAML::Dump(PipelineOptionsToYaml(*options)["estimator"]), "msckf");
+}
+
+TEST(OptionsPipeline, UnknownEstimatorNamesFileLineAndChoices) {
+  const std::string path = WriteConfig("pipeline_bad_estimator", "frontend: {}\nestimator: kalman\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_FALSE(options.ok());
+  const std::string& message = options.status().message();
+  EXPECT_NE(message.find(path + ":2"), std::string::npos) << message;
+  EXPECT_NE(message.find("estimator"), std::string::npos) << message;
+  EXPECT_NE(message.find("window | msckf"), std::string::npos) << message;
+}
+
 TEST(OptionsPipeline, EmptyPathGivesDefaults) {
   const StatusOr<PipelineOptions> options = LoadPipelineOptions("");
   ASSERT_TRUE(options.ok());

@@ -43,4 +43,25 @@ assert err["rotation_deg"] < 0.5, err["rotation_deg"]
 assert err["translation_m"] < 0.04, err["translation_m"]
 rows = open(os.path.join(out, "timing.csv")).read().splitlines()
 assert len(rows) == s["frames"] + 1, "timing.csv must hold one row per frame"
+assert s["estimator"] == "window" and s["cameras"] == ["cam0"], (s["estimator"], s["cameras"])
+calibration = [line.split(",") for line in open(os.path.join(out, "calibration.csv")).read().splitlines()]
+assert calibration[0] == ["#t[s]", "segment", "camera", "td_ms", "qx", "qy", "qz", "qw", "px", "py", "pz",
+                          "intrinsics"], calibration[0]
+poses = [line for line in open(os.path.join(out, "trajectory.tum")).read().splitlines() if not line.startswith("#")]
+assert len(calibration) - 1 == len(poses), "calibration.csv: one row per pose and camera (one camera here)"
+assert all(r[2] == "cam0" and r[11] == "" for r in calibration[1:]), "cam0 rows, intrinsics not estimated"
 PY
+
+# Backend and camera selection: refused with a message naming why, before any output is written.
+expect_refusal() {  # expect_refusal MESSAGE ARGS...
+  local message=$1; shift
+  if "$run" --dataset "$work/sequence" --out "$work/refused" "$@" > /dev/null 2> "$work/refused.log"; then
+    echo "vio_run $* must fail"; exit 1
+  fi
+  grep -q -- "$message" "$work/refused.log" || { echo "vio_run $*: no '$message' in:"; cat "$work/refused.log"; exit 1; }
+}
+expect_refusal "estimator msckf: not built yet" --backend msckf
+expect_refusal "unknown estimator 'kalman'" --backend kalman
+expect_refusal "'left' is not a camera name" --cameras left
+expect_refusal "cam0 is listed twice" --cameras cam0,cam0
+echo "backend and camera selection refused as expected"

@@ -310,21 +310,31 @@ def _rotation_angle_deg(q_xyzw, truth_xyzw):
     return np.degrees(2.0 * np.arccos(np.clip(dot, 0.0, 1.0)))
 
 
+def read_calibration_rows(path, camera):
+    """vio_run's calibration.csv rows of one camera (e.g. "cam0") as (t s, [td_ms, qx, qy, qz, qw, px, py, pz])
+    arrays. Columns: t, segment, camera, td_ms, qx, qy, qz, qw, px, py, pz, intrinsics."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#")) if r and r[2] == camera]
+    t = np.array([float(r[0]) for r in rows])
+    values = np.array([[float(v) for v in r[3:11]] for r in rows]).reshape(-1, 8)
+    return t, values
+
+
 def _calibration_series(out_dir):
-    """(time since initialization s, td error ms, rotation error deg, translation error cm) of one run."""
+    """(time since initialization s, td error ms, rotation error deg, translation error cm) of one run's base
+    camera (the first of summary.json's `cameras`; the truth is that camera's)."""
     s = read_json(os.path.join(out_dir, "summary.json"))
     path = os.path.join(out_dir, "calibration.csv")
     if s is None or not os.path.exists(path):
         return None
-    data = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
-    if data.size == 0:
+    t, data = read_calibration_rows(path, (s.get("cameras") or ["cam0"])[0])
+    if t.size == 0:
         return None
     truth = s["truth"]
-    t = data[:, 0] - data[0, 0]
-    td = data[:, 2] - truth["td_ms"]
-    rot = _rotation_angle_deg(data[:, 3:7], truth["q_b_c_xyzw"])
-    trans = 100.0 * np.linalg.norm(data[:, 7:10] - np.asarray(truth["p_b_c_m"]), axis=1)
-    return t, td, rot, trans
+    td = data[:, 0] - truth["td_ms"]
+    rot = _rotation_angle_deg(data[:, 1:5], truth["q_b_c_xyzw"])
+    trans = 100.0 * np.linalg.norm(data[:, 5:8] - np.asarray(truth["p_b_c_m"]), axis=1)
+    return t - t[0], td, rot, trans
 
 
 def plot_calibration(plt, rows, out, stem):

@@ -14,8 +14,8 @@ from typing import Optional
 
 import yaml
 
-# Backends of vio_run, each with the arguments that select it. The sliding window is vio_run's only
-# estimator today; the MSCKF will be `"msckf": ["--backend", "msckf"]`.
+# Backends of vio_run, each with the arguments that select it (vio_run --backend). The MSCKF's
+# `"msckf": ["--backend", "msckf"]` joins when backend/msckf is built (vio_run rejects it until then).
 BACKENDS = {"window": []}
 MODES = ("run", "init")
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))

@@ -153,7 +153,7 @@ SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::SimulatedSeque
   }
   for (const TrackedFrame& frame : frames) {
     if (frame.t <= handoff.keyframes.back().t_cam) continue;
-    feed_imu_until(estimator->RequiredImuTime(frame.t));
+    feed_imu_until(estimator->RequiredImuTime(0, frame.t));
     StatusOr<EstimatorFrameOutput> out = estimator->AddFrame(frame, buffer);
     if (!out.ok()) {
       ++run.rejected_frames;

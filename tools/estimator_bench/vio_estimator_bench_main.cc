@@ -109,10 +109,11 @@ int Main() {
   const estimator_bench::SimRun run =
       estimator_bench::RunEstimator(&*estimator, *seq, frames, handoff, [&](const estimator_bench::SimRunFrame& f) {
         const EstimatorFrameOutput& o = f.output;
+        const CameraEstimate& c = o.camera0();
         csv << o.t_cam << ',' << o.solve_ms << ',' << o.solve_cpu_ms << ',' << o.marginalization_ms << ',' << o.total_ms
             << ',' << o.solver_iterations << ',' << o.num_landmarks << ',' << o.num_outliers_removed << ','
-            << static_cast<int>(o.marginalization) << ',' << (o.td - td_true) * 1e3 << ','
-            << estimator_bench::RotationErrorDeg(o.T_b_c, T_b_c_true) << ',' << (o.T_b_c.p() - T_b_c_true.p()).norm()
+            << static_cast<int>(o.marginalization) << ',' << (c.td - td_true) * 1e3 << ','
+            << estimator_bench::RotationErrorDeg(c.T_b_c, T_b_c_true) << ',' << (c.T_b_c.p() - T_b_c_true.p()).norm()
             << ',' << (o.T_w_b.p() - f.T_w_b_true.p()).norm() << ','
             << estimator_bench::RotationErrorDeg(o.T_w_b, f.T_w_b_true) << '\n';
         if (o.t_cam >= next_minute) {
@@ -160,7 +161,7 @@ int Main() {
       .Set("peak_rss_mb", io::PeakRssMb())
       .Set("peak_rss_mb_by_minute", io::Json::Array(rss_by_minute));
   if (!run.frames.empty()) {
-    const EstimatorFrameOutput& last = run.frames.back().output;
+    const CameraEstimate& last = run.frames.back().output.camera0();
     summary.Set("td_err_ms", (last.td - td_true) * 1e3)
         .Set("extrinsic_rot_err_deg", estimator_bench::RotationErrorDeg(last.T_b_c, T_b_c_true))
         .Set("extrinsic_trans_err_m", (last.T_b_c.p() - T_b_c_true.p()).norm());

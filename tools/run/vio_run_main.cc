@@ -1,18 +1,22 @@
-// vio_run: the whole monocular pipeline (frontend, initializer, sliding-window estimator) on an
-// EuRoC ASL sequence.
+// vio_run: the whole pipeline (frontend, initializer, the chosen estimator) on an EuRoC ASL
+// sequence.
 //
-//   vio_run --dataset DIR --out DIR [--config FILE] [--time_shift_ms X] [--max_seconds S]
-//           [--prefetch_images N]
+//   vio_run --dataset DIR --out DIR [--config FILE] [--backend window|msckf] [--cameras cam0,...]
+//           [--time_shift_ms X] [--max_seconds S] [--prefetch_images N]
 //
 // Images are decoded N ahead on a worker thread (default 4), as a camera driver would hand them
 // over decoded; --prefetch_images 0 decodes them on the pipeline's thread (the one-core figure).
-// Uses cam0 and imu0. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
+// Uses imu0 and the cameras of --cameras (default cam0; the first listed is the base camera 0 of
+// the pipeline; the sliding window is monocular and refuses more than one). --backend overrides
+// the config's `estimator:` key. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
 // the true td by -X ms (vio/core/time.h). Missing or unreadable images are reported and skipped.
 // Writes into --out:
 //   trajectory.tum, trajectory.csv   T_w_b at the IMU time of each frame's state (t_cam + td); the
 //                                    CSV has EuRoC's 17 groundtruth columns (p, q wxyz, v, bg, ba)
 //   trajectory_aligned.tum           the same, SE(3)-aligned to the groundtruth (when present)
-//   calibration.csv                  t, td_ms, q_b_c (xyzw), p_b_c per tracked frame
+//   calibration.csv                  per tracked frame and camera: t, segment, camera (cam0, ...),
+//                                    td_ms, q_b_c (xyzw), p_b_c, intrinsics (camera.h order, space-
+//                                    separated; empty unless the estimator refines them)
 //   timing.csv                       per frame: stage and wall-clock ms of each stage
 //   summary.json                     init time, resets, final calibration, speed (x real time of the
 //                                    whole run, and of the pipeline alone without image decoding;
@@ -25,6 +29,7 @@
 // segment is evaluated on its own; the top-level figures are those of the longest segment.
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +37,7 @@
 #include <fstream>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -55,6 +61,9 @@
 DEFINE_string(dataset, "", "EuRoC ASL folder (holding mav0/ or mav0 itself)");
 DEFINE_string(out, "", "Output folder (created)");
 DEFINE_string(config, "", "Pipeline YAML (configs/euroc_mono.yaml layout); code defaults when empty");
+DEFINE_string(backend, "", "Estimator: window | msckf; overrides the config's `estimator:` (empty: the config's)");
+DEFINE_string(cameras, "cam0",
+              "Dataset cameras to use, comma-separated (cam0,cam1,...); the first is the pipeline's camera 0");
 DEFINE_double(time_shift_ms, 0.0, "Added to every camera stamp (ms); the true td changes by minus this");
 DEFINE_double(max_seconds, 0.0, "Stop after this much camera data (s); 0 = the whole sequence");
 DEFINE_double(progress_every_s, 5.0, "Log a progress line every this many seconds of data");
@@ -95,21 +104,57 @@ StatusOr<vio::sim::CameraTruth> ReadTruth(const vio::io::EurocDataset& dataset, 
   return truth;
 }
 
+/// "cam0,cam2" -> {0, 2}: dataset camera indices, each named camN once.
+StatusOr<std::vector<int>> ParseCameraList(const std::string& text) {
+  std::vector<int> cameras;
+  std::stringstream stream(text);
+  std::string name;
+  while (std::getline(stream, name, ',')) {
+    int index = -1;
+    size_t used = 0;
+    if (name.rfind("cam", 0) == 0 && name.size() > 3 && std::isdigit(static_cast<unsigned char>(name[3]))) {
+      index = std::stoi(name.substr(3), &used);
+    }
+    if (index < 0 || used + 3 != name.size())
+      return Status::Error("'" + name + "' is not a camera name (cam0, cam1, ...)");
+    if (std::find(cameras.begin(), cameras.end(), index) != cameras.end()) {
+      return Status::Error(name + " is listed twice");
+    }
+    cameras.push_back(index);
+  }
+  if (cameras.empty()) return Status::Error("no camera listed (e.g. cam0 or cam0,cam1)");
+  return cameras;
+}
+
+vio::io::Json CameraNamesJson(const std::vector<std::string>& names) {
+  vio::io::Json json = vio::io::Json::Array();
+  for (const std::string& name : names) json.Append(vio::io::Json(name));
+  return json;
+}
+
 vio::io::Json Vector(const Eigen::Vector3d& v) { return vio::io::Json::Array({v.x(), v.y(), v.z()}); }
 vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) { return vio::io::Json::Array({q.x(), q.y(), q.z(), q.w()}); }
 
-Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments, vio::TimestampNs origin_ns) {
+/// `camera_names[i]`: the dataset name (cam0, cam1, ...) of the pipeline's camera i.
+Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments,
+                           const std::vector<std::string>& camera_names, vio::TimestampNs origin_ns) {
   std::ofstream out(path);
   if (!out) return Status::Error(path + ": cannot open for writing");
-  out << "#t[s],segment,td_ms,qx,qy,qz,qw,px,py,pz\n";
+  out << "#t[s],segment,camera,td_ms,qx,qy,qz,qw,px,py,pz,intrinsics\n";
   out.precision(10);
   for (size_t s = 0; s < segments.size(); ++s) {
     for (const vio::EstimatorFrameOutput& e : segments[s].outputs) {
-      const Eigen::Quaterniond& q = e.T_b_c.q();
-      const Eigen::Vector3d& p = e.T_b_c.p();
-      out << vio::io::FormatNsAsSeconds(origin_ns + vio::SecondsToNs(e.t_imu)) << ',' << s << ',' << e.td * 1e3 << ','
-          << q.x() << ',' << q.y() << ',' << q.z() << ',' << q.w() << ',' << p.x() << ',' << p.y() << ',' << p.z()
-          << '\n';
+      const std::string t = vio::io::FormatNsAsSeconds(origin_ns + vio::SecondsToNs(e.t_imu));
+      for (const vio::CameraEstimate& c : e.cameras) {
+        const Eigen::Quaterniond& q = c.T_b_c.q();
+        const Eigen::Vector3d& p = c.T_b_c.p();
+        out << t << ',' << s << ',' << camera_names.at(c.camera) << ',' << c.td * 1e3 << ',' << q.x() << ',' << q.y()
+            << ',' << q.z() << ',' << q.w() << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',';
+        if (c.intrinsics) {
+          for (Eigen::Index i = 0; i < c.intrinsics->size(); ++i) out << (i > 0 ? " " : "") << (*c.intrinsics)(i);
+        }
+        out << '\n';
+      }
     }
   }
   if (!out) return Status::Error(path + ": write failed");
@@ -207,8 +252,8 @@ class RunRecorder {
     if (o.estimate) {
       std::snprintf(line, sizeof(line),
                     "t = %7.2f s  %-12s td = %7.2f ms  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB",
-                    data_s, state.c_str(), o.estimate->td * 1e3, o.num_features, fps, data_s / std::max(1e-9, wall),
-                    rss);
+                    data_s, state.c_str(), o.estimate->camera0().td * 1e3, o.num_features, fps,
+                    data_s / std::max(1e-9, wall), rss);
     } else {
       std::snprintf(line, sizeof(line),
                     "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB", data_s,
@@ -266,7 +311,7 @@ const Segment* LongestSegment(const std::vector<Segment>& segments) {
 std::optional<double> TdConvergedAfter(const Segment& segment, double true_td) {
   std::optional<double> since;
   for (const vio::EstimatorFrameOutput& e : segment.outputs) {
-    if (std::abs(e.td - true_td) * 1e3 < kTdConvergedMs) {
+    if (std::abs(e.camera0().td - true_td) * 1e3 < kTdConvergedMs) {
       if (!since) since = e.t_cam - segment.outputs.front().t_cam;
     } else {
       since.reset();
@@ -306,11 +351,13 @@ vio::io::Json StageTimes(const std::vector<FrameRow>& rows) {
   return json;
 }
 
+/// Camera 0's calibration and the biases.
 vio::io::Json CalibrationJson(const vio::EstimatorFrameOutput& e) {
+  const vio::CameraEstimate& c = e.camera0();
   vio::io::Json json = vio::io::Json::Object();
-  json.Set("td_ms", e.td * 1e3)
-      .Set("q_b_c_xyzw", QuaternionXyzw(e.T_b_c.q()))
-      .Set("p_b_c_m", Vector(e.T_b_c.p()))
+  json.Set("td_ms", c.td * 1e3)
+      .Set("q_b_c_xyzw", QuaternionXyzw(c.T_b_c.q()))
+      .Set("p_b_c_m", Vector(c.T_b_c.p()))
       .Set("bg_rad_s", Vector(e.bg))
       .Set("ba_m_s2", Vector(e.ba));
   return json;
@@ -326,7 +373,7 @@ vio::io::Json TruthJson(const vio::sim::CameraTruth& truth) {
 }
 
 vio::io::Json CalibrationErrorJson(const Segment& segment, const vio::sim::CameraTruth& truth) {
-  const vio::EstimatorFrameOutput& e = segment.outputs.back();
+  const vio::CameraEstimate& e = segment.outputs.back().camera0();
   vio::io::Json json = vio::io::Json::Object();
   json.Set("rotation_deg", vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI)
       .Set("translation_m", (e.T_b_c.p() - truth.T_b_c.p()).norm())
@@ -346,21 +393,32 @@ Status Run() {
 
   StatusOr<vio::PipelineOptions> options = vio::io::LoadPipelineOptions(FLAGS_config);
   if (!options.ok()) return options.status();
+  if (!FLAGS_backend.empty()) {
+    StatusOr<vio::EstimatorKind> kind = vio::EstimatorKindFromString(FLAGS_backend);
+    if (!kind.ok()) return Status::Error("--backend: " + kind.status().message());
+    options->estimator = *kind;
+  }
+  StatusOr<std::vector<int>> cameras = ParseCameraList(FLAGS_cameras);
+  if (!cameras.ok()) return Status::Error("--cameras: " + cameras.status().message());
   vio::io::EurocOpenOptions open_options;
   open_options.mode = vio::io::ReadMode::kLenient;
-  open_options.cameras = {0};
+  open_options.cameras = *cameras;
   StatusOr<vio::io::EurocDataset> dataset = vio::io::EurocDataset::Open(FLAGS_dataset, open_options);
   if (!dataset.ok()) return dataset.status();
   for (const std::string& problem : dataset->report().problems) LOG(WARNING) << "dataset: " << problem;
-  if (dataset->imu().empty() || dataset->images(0).empty())
-    return Status::Error(FLAGS_dataset + ": no IMU or no cam0 images");
+  if (dataset->imu().empty()) return Status::Error(FLAGS_dataset + ": no IMU");
+  std::vector<std::string> camera_names;
+  for (int k = 0; k < dataset->num_cameras(); ++k) {
+    camera_names.push_back(dataset->calibration().cameras[k].name);
+    if (dataset->images(k).empty()) return Status::Error(FLAGS_dataset + ": no " + camera_names.back() + " images");
+  }
 
   const double shift_s = FLAGS_time_shift_ms * 1e-3;
   StatusOr<vio::sim::CameraTruth> truth = ReadTruth(*dataset, FLAGS_dataset, shift_s);
   if (!truth.ok()) return truth.status();
 
   vio::PipelineSensors sensors;
-  sensors.cameras = {dataset->calibration().cameras[0]};
+  sensors.cameras = dataset->calibration().cameras;
   sensors.imu_noise = dataset->calibration().imu.noise;
   StatusOr<vio::VioPipeline> pipeline = vio::VioPipeline::Create(*options, sensors);
   if (!pipeline.ok()) return pipeline.status();
@@ -400,7 +458,9 @@ Status Run() {
   const fs::path out_dir(FLAGS_out);
   if (Status s = vio::io::WriteTum((out_dir / "trajectory.tum").string(), trajectory); !s.ok()) return s;
   if (Status s = vio::io::WriteEurocCsv((out_dir / "trajectory.csv").string(), trajectory, states); !s.ok()) return s;
-  if (Status s = WriteCalibrationCsv((out_dir / "calibration.csv").string(), segments, origin_ns); !s.ok()) return s;
+  if (Status s = WriteCalibrationCsv((out_dir / "calibration.csv").string(), segments, camera_names, origin_ns);
+      !s.ok())
+    return s;
   if (Status s = WriteTimingCsv((out_dir / "timing.csv").string(), recorder.rows()); !s.ok()) return s;
 
   // Summary.
@@ -436,6 +496,8 @@ Status Run() {
 
   vio::io::Json summary = vio::io::Json::Object();
   summary.Set("dataset", FLAGS_dataset)
+      .Set("estimator", vio::ToString(options->estimator))
+      .Set("cameras", CameraNamesJson(camera_names))
       .Set("config", FLAGS_config.empty() ? vio::io::Json() : vio::io::Json(FLAGS_config))
       .Set("time_shift_ms", FLAGS_time_shift_ms)
       .Set("frames", stats.frames_received)
@@ -490,7 +552,9 @@ Status Run() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  gflags::SetUsageMessage("vio_run --dataset DIR --out DIR [--config FILE] [--time_shift_ms X] [--max_seconds S]");
+  gflags::SetUsageMessage(
+      "vio_run --dataset DIR --out DIR [--config FILE] [--backend window|msckf] [--cameras cam0,...] "
+      "[--time_shift_ms X] [--max_seconds S]");
   gflags::ParseCommandLineFlags(&argc, &argv, true);
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;

@@ -2,6 +2,11 @@
 
 namespace vio {
 
+const CameraEstimate& EstimatorFrameOutput::camera0() const {
+  CHECK(!cameras.empty()) << "estimator output without cameras";
+  return cameras.front();
+}
+
 std::string ToString(EstimatorStatus status) {
   switch (status) {
     case EstimatorStatus::kNotStarted: return "not_started";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <limits>
 #include <utility>
 
 #include <glog/logging.h>
@@ -41,18 +42,28 @@ EstimatorFrameOutput FromInitEstimate(const InitEstimate& estimate) {
   out.v_w_b = newest.v_w_b;
   out.bg = estimate.bg;
   out.ba = estimate.ba;
-  out.T_b_c = estimate.T_b_c;
-  out.td = estimate.td;
+  CameraEstimate camera;
+  camera.T_b_c = estimate.T_b_c;
+  camera.td = estimate.td;
+  out.cameras = {camera};
   out.num_landmarks = static_cast<int>(estimate.points_w.size());
   return out;
 }
 
-/// The backend of the pipeline: the sliding window, the one estimator there is. A second backend
-/// (backend/msckf) adds its options to PipelineOptions and its choice here.
+/// The backend of the pipeline, as PipelineOptions::estimator chooses. A backend adds its options
+/// to PipelineOptions and its case here.
 StatusOr<std::unique_ptr<Estimator>> MakeEstimator(const PipelineOptions& options, const EstimatorSensors& sensors) {
-  StatusOr<SlidingWindowEstimator> window = SlidingWindowEstimator::Create(options.backend, sensors);
-  if (!window.ok()) return window.status();
-  return std::unique_ptr<Estimator>(std::make_unique<SlidingWindowEstimator>(std::move(window).value()));
+  switch (options.estimator) {
+    case EstimatorKind::kWindow: {
+      StatusOr<SlidingWindowEstimator> window = SlidingWindowEstimator::Create(options.backend, sensors);
+      if (!window.ok()) return Status::Error("estimator window: " + window.status().message());
+      return std::unique_ptr<Estimator>(std::make_unique<SlidingWindowEstimator>(std::move(window).value()));
+    }
+    case EstimatorKind::kMsckf:
+      return Status::Error("estimator msckf: not built yet (backend/msckf has no target); choose window",
+                           StatusCode::kInvalidArgument);
+  }
+  return Status::Error("estimator: unknown kind");
 }
 
 }  // namespace
@@ -68,7 +79,8 @@ std::string ToString(PipelineStage stage) {
 }
 
 Status PipelineSensors::Validate() const {
-  if (Status s = ValidateCameras(cameras, 1, "sensors.cameras"); !s.ok()) return s;
+  // Any number of cameras: the estimator says how many it reads (Estimator::max_cameras()).
+  if (Status s = ValidateCameras(cameras, std::numeric_limits<size_t>::max(), "sensors.cameras"); !s.ok()) return s;
   if (Status s = imu_noise.Validate(); !s.ok()) return Status::Error("sensors.imu_noise: " + s.message());
   return Status::Ok();
 }
@@ -139,7 +151,7 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
   if (!tracker.ok()) return tracker.status();
 
   InitializerSensors init_sensors;
-  init_sensors.cameras = sensors.cameras;
+  init_sensors.cameras = {sensors.camera0()};  // the initializer is monocular: camera 0
   init_sensors.imu_noise = options.imu_noise_scale.Apply(sensors.imu_noise);
   StatusOr<Initializer> initializer = Initializer::Create(options.initializer, init_sensors);
   if (!initializer.ok()) return initializer.status();
@@ -149,6 +161,11 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
   estimator_sensors.imu_noise = init_sensors.imu_noise;
   StatusOr<std::unique_ptr<Estimator>> estimator = MakeEstimator(options, estimator_sensors);
   if (!estimator.ok()) return estimator.status();
+  if (static_cast<int>(sensors.cameras.size()) > (*estimator)->max_cameras()) {
+    return Status::Error("estimator " + ToString(options.estimator) + " reads " +
+                         std::to_string((*estimator)->max_cameras()) + " camera(s); sensors.cameras holds " +
+                         std::to_string(sensors.cameras.size()));
+  }
 
   return VioPipeline(std::make_unique<Impl>(options, sensors, std::move(tracker).value(),
                                             std::move(initializer).value(), std::move(estimator).value()));
@@ -229,7 +246,7 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
 }
 
 double VioPipeline::Impl::RequiredImuTime(double t_cam) const {
-  if (tracking) return estimator->RequiredImuTime(t_cam);
+  if (tracking) return estimator->RequiredImuTime(0, t_cam);
   const double td_bound =
       options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
   return CameraToImuTime(t_cam, sensors.camera0().td) + td_bound;
@@ -285,8 +302,8 @@ std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(double t_ca
   double td = sensors.camera0().td;
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();
   if (last_estimate) {
-    T_b_c = last_estimate->T_b_c;
-    td = last_estimate->td;
+    T_b_c = last_estimate->camera0().T_b_c;
+    td = last_estimate->camera0().td;
     bg = last_estimate->bg;
   } else if (options.initializer.extrinsic_mode == ExtrinsicMode::kUnknown) {
     return std::nullopt;  // No camera-IMU rotation to map the gyro into the camera yet.

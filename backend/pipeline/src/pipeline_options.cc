@@ -6,6 +6,20 @@
 
 namespace vio {
 
+std::string ToString(EstimatorKind kind) {
+  switch (kind) {
+    case EstimatorKind::kWindow: return "window";
+    case EstimatorKind::kMsckf: return "msckf";
+  }
+  return "unknown";
+}
+
+StatusOr<EstimatorKind> EstimatorKindFromString(const std::string& name) {
+  if (name == "window") return EstimatorKind::kWindow;
+  if (name == "msckf") return EstimatorKind::kMsckf;
+  return Status::Error("unknown estimator '" + name + "' (window | msckf)");
+}
+
 ImuNoise ImuNoiseScale::Apply(const ImuNoise& datasheet) const {
   ImuNoise n = datasheet;
   n.gyro_noise_density *= gyro_noise_density;

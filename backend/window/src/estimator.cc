@@ -69,6 +69,11 @@ void IntegrateStep(const ImuSample& a, const ImuSample& b, const Eigen::Vector3d
 }  // namespace
 
 Status EstimatorSensors::Validate() const {
+  if (cameras.size() > 1) {
+    return Status::Error("estimator sensors.cameras holds " + std::to_string(cameras.size()) +
+                         " cameras: the sliding-window estimator is monocular (camera 0 only); give it one camera "
+                         "or choose a multi-camera estimator");
+  }
   if (Status s = ValidateCameras(cameras, 1, "estimator sensors.cameras"); !s.ok()) return s;
   if (Status s = imu_noise.Validate(); !s.ok()) return Status::Error("estimator sensors: " + s.message());
   return Status::Ok();
@@ -289,8 +294,10 @@ EstimatorFrameOutput SlidingWindowEstimator::Impl::MakeOutput() const {
   out.v_w_b = newest.v_w_b();
   out.bg = newest.bg();
   out.ba = newest.ba();
-  out.T_b_c = FromPoseBlock(extrinsic.data());
-  out.td = td;
+  CameraEstimate camera;
+  camera.T_b_c = FromPoseBlock(extrinsic.data());
+  camera.td = td;
+  out.cameras = {camera};
   return out;
 }
 
@@ -303,6 +310,10 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
                          status == EstimatorStatus::kFailed ? StatusCode::kFailed : StatusCode::kInvalidArgument);
   }
   if (!std::isfinite(frame.t)) return Status::Error("estimator AddFrame(): frame time is not finite");
+  if (frame.camera != 0) {
+    return Status::Error("estimator AddFrame(): frame of camera " + std::to_string(frame.camera) +
+                         ": the sliding-window estimator is monocular (camera 0 only)");
+  }
   const FrameState& last = *frames.back();
   if (frame.t <= last.t_cam) {
     return Status::Error("estimator AddFrame(): frame at " + Seconds(frame.t) + " is not after the newest state at " +
@@ -429,7 +440,9 @@ EstimatorStatus SlidingWindowEstimator::status() const { return impl_->status; }
 EstimatorFailure SlidingWindowEstimator::failure() const { return impl_->failure; }
 const std::string& SlidingWindowEstimator::failure_message() const { return impl_->failure_message; }
 const std::optional<PropagatedState>& SlidingWindowEstimator::propagated() const { return impl_->propagated; }
-double SlidingWindowEstimator::RequiredImuTime(double t_cam) const { return CameraToImuTime(t_cam, impl_->td); }
+double SlidingWindowEstimator::RequiredImuTime(int /*camera*/, double t_cam) const {
+  return CameraToImuTime(t_cam, impl_->td);
+}
 void SlidingWindowEstimator::Reset() { impl_->Reset(); }
 
 }  // namespace vio

@@ -163,22 +163,37 @@ TEST_F(PipelineTest, RejectsBadSensorsAndOptions) {
   StatusOr<VioPipeline> bad_td = VioPipeline::Create(TestOptions(), sensors);
   ASSERT_FALSE(bad_td.ok());
   EXPECT_NE(bad_td.status().message().find("td"), std::string::npos) << bad_td.status().message();
-  // No camera, and (for the monocular pipeline) a second camera, are errors that say so.
+  // No camera is an error that says so; a second camera is refused by the monocular sliding window.
   StatusOr<VioPipeline> no_camera = VioPipeline::Create(TestOptions(), PipelineSensors());
   ASSERT_FALSE(no_camera.ok());
   EXPECT_NE(no_camera.status().message().find("sensors.cameras is empty"), std::string::npos)
       << no_camera.status().message();
   PipelineSensors stereo = TrueSensors(*sequence_);
   stereo.cameras.push_back(stereo.cameras[0]);
+  stereo.cameras[1].name = "cam1";
   StatusOr<VioPipeline> two_cameras = VioPipeline::Create(TestOptions(), stereo);
   ASSERT_FALSE(two_cameras.ok());
-  EXPECT_NE(two_cameras.status().message().find("holds 2 cameras"), std::string::npos)
-      << two_cameras.status().message();
+  EXPECT_EQ(two_cameras.status().code(), StatusCode::kInvalidArgument);
+  for (const char* part : {"estimator window", "holds 2 cameras", "sliding-window estimator is monocular"}) {
+    EXPECT_NE(two_cameras.status().message().find(part), std::string::npos) << two_cameras.status().message();
+  }
   PipelineOptions options = TestOptions();
   options.frontend.max_features = -1;
   StatusOr<VioPipeline> bad_options = VioPipeline::Create(options, TrueSensors(*sequence_));
   ASSERT_FALSE(bad_options.ok());
   EXPECT_NE(bad_options.status().message().find("frontend"), std::string::npos) << bad_options.status().message();
+}
+
+TEST_F(PipelineTest, EstimatorChoiceWithoutItsTargetIsAnError) {
+  PipelineOptions options = TestOptions();
+  options.estimator = EstimatorKind::kMsckf;
+  StatusOr<VioPipeline> msckf = VioPipeline::Create(options, TrueSensors(*sequence_));
+  ASSERT_FALSE(msckf.ok());
+  EXPECT_EQ(msckf.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(msckf.status().message().find("estimator msckf: not built yet"), std::string::npos)
+      << msckf.status().message();
+  options.estimator = EstimatorKind::kWindow;
+  EXPECT_TRUE(VioPipeline::Create(options, TrueSensors(*sequence_)).ok());
 }
 
 TEST_F(PipelineTest, FrontendStepRunsAloneWithoutTouchingTheBackend) {
@@ -262,9 +277,9 @@ TEST_F(PipelineTest, InitializesAndTracksWithBoundedErrors) {
   ASSERT_NE(last, nullptr);
   const CameraCalibration& truth = sequence_->truth.cameras[0];
   const double ate = AteRmse(*sequence_, run);
-  const double td_err_ms = std::abs(last->estimate->td - truth.td) * 1e3;
-  const double rot_err_deg = so3::AngularDistance(last->estimate->T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
-  const double trans_err_m = (last->estimate->T_b_c.p() - truth.T_b_c.p()).norm();
+  const double td_err_ms = std::abs(last->estimate->camera0().td - truth.td) * 1e3;
+  const double rot_err_deg = so3::AngularDistance(last->estimate->camera0().T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
+  const double trans_err_m = (last->estimate->camera0().T_b_c.p() - truth.T_b_c.p()).norm();
   int tracked = 0;
   double handover_t = 0.0, initializer_ms = 0.0, estimator_ms = 0.0;
   for (const PipelineFrameOutput& o : run.outputs) {
@@ -368,14 +383,14 @@ std::string TrajectoryText(const RunResult& run) {
     const EstimatorFrameOutput& e = *o.estimate;
     const Eigen::Quaterniond& q = e.T_w_b.q();
     const Eigen::Vector3d& p = e.T_w_b.p();
-    const Eigen::Quaterniond& q_bc = e.T_b_c.q();
-    const Eigen::Vector3d& p_bc = e.T_b_c.p();
+    const Eigen::Quaterniond& q_bc = e.camera0().T_b_c.q();
+    const Eigen::Vector3d& p_bc = e.camera0().T_b_c.p();
     std::snprintf(
         line, sizeof(line),
         "%a %a | %a %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a | %a %a %a %a | %a %a %a | %a | %d\n", e.t_cam,
         e.t_imu, q.w(), q.x(), q.y(), q.z(), p.x(), p.y(), p.z(), e.v_w_b.x(), e.v_w_b.y(), e.v_w_b.z(), e.bg.x(),
         e.bg.y(), e.bg.z(), e.ba.x(), e.ba.y(), e.ba.z(), q_bc.w(), q_bc.x(), q_bc.y(), q_bc.z(), p_bc.x(), p_bc.y(),
-        p_bc.z(), e.td, static_cast<int>(o.stage));
+        p_bc.z(), e.camera0().td, static_cast<int>(o.stage));
     text += line;
   }
   return text;

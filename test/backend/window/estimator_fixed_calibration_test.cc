@@ -42,8 +42,8 @@ TEST(EstimatorFixedCalibration, TimeOffsetStaysAtTheHandoffValue) {
   ASSERT_GT(run.frames.size(), 100u);
   bool extrinsic_moved = false;
   for (const auto& f : run.frames) {
-    ASSERT_EQ(f.output.td, run.td_handoff);
-    extrinsic_moved |= (f.output.T_b_c.p() - run.T_b_c_handoff.p()).norm() > 1e-3;
+    ASSERT_EQ(f.output.camera0().td, run.td_handoff);
+    extrinsic_moved |= (f.output.camera0().T_b_c.p() - run.T_b_c_handoff.p()).norm() > 1e-3;
   }
   EXPECT_TRUE(extrinsic_moved);
 }
@@ -58,11 +58,11 @@ TEST(EstimatorFixedCalibration, ExtrinsicStaysAtTheHandoffValue) {
   ASSERT_EQ(run.final_status, EstimatorStatus::kTracking) << run.last_error;
   ASSERT_GT(run.frames.size(), 100u);
   for (const auto& f : run.frames) {
-    ASSERT_EQ(f.output.T_b_c.p(), run.T_b_c_handoff.p());
-    ASSERT_EQ(f.output.T_b_c.q().coeffs(), run.T_b_c_handoff.q().coeffs());
+    ASSERT_EQ(f.output.camera0().T_b_c.p(), run.T_b_c_handoff.p());
+    ASSERT_EQ(f.output.camera0().T_b_c.q().coeffs(), run.T_b_c_handoff.q().coeffs());
   }
   // With the true extrinsic the time offset is still recovered from a 20 ms error.
-  EXPECT_LT(std::abs(run.frames.back().output.td - run.td_true), 2e-3);
+  EXPECT_LT(std::abs(run.frames.back().output.camera0().td - run.td_true), 2e-3);
 }
 
 }  // namespace

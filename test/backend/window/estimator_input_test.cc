@@ -81,7 +81,7 @@ class EstimatorInputTest : public ::testing::Test {
   }
 
   StatusOr<EstimatorFrameOutput> Feed(const TrackedFrame& frame) {
-    FeedImuUntil(estimator_->RequiredImuTime(frame.t) + 0.01);
+    FeedImuUntil(estimator_->RequiredImuTime(0, frame.t) + 0.01);
     return estimator_->AddFrame(frame, imu_);
   }
 
@@ -179,7 +179,7 @@ TEST_F(EstimatorInputTest, BadFramesAreRejectedAndChangeNothing) {
   // Non-finite feature, and ids out of order.
   TrackedFrame nan_frame = data().frames[i];
   nan_frame.features[3].normalized.y() = std::numeric_limits<double>::quiet_NaN();
-  FeedImuUntil(estimator_->RequiredImuTime(nan_frame.t) + 0.01);
+  FeedImuUntil(estimator_->RequiredImuTime(0, nan_frame.t) + 0.01);
   EXPECT_FALSE(estimator_->AddFrame(nan_frame, imu_).ok());
   TrackedFrame unordered = data().frames[i];
   std::swap(unordered.features[0], unordered.features[1]);
@@ -213,7 +213,7 @@ EstimatorFrameOutput RunWithDisruptions(const BackendOptions& options, size_t em
     if (std::find(dropped.begin(), dropped.end(), i) != dropped.end()) continue;
     TrackedFrame frame = d.frames[i];
     if (i == empty) frame.features.clear();
-    feed_imu(estimator.RequiredImuTime(frame.t) + 0.01);
+    feed_imu(estimator.RequiredImuTime(0, frame.t) + 0.01);
     const StatusOr<EstimatorFrameOutput> result = estimator.AddFrame(frame, imu);
     EXPECT_TRUE(result.ok()) << "frame " << i << ": " << result.status().message();
     if (!result.ok()) break;
@@ -245,7 +245,7 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
     return (o.T_w_b.p() - data().sequence.trajectory->Evaluate(o.t_imu).T_w_b.p()).norm();
   };
   EXPECT_LT(position_error(disturbed), position_error(reference) + 0.03);
-  EXPECT_LT(std::abs(disturbed.td - reference.td), 2e-3);
+  EXPECT_LT(std::abs(disturbed.camera0().td - reference.camera0().td), 2e-3);
 }
 
 TEST_F(EstimatorInputTest, FrameAheadOfTheImuIsUnavailableAndChangesNothing) {
@@ -338,7 +338,7 @@ TEST_F(EstimatorInputTest, PropagatedStateFollowsTheImu) {
   FeedFrames(i, 10);
   i += 10;
   // Half a frame period of IMU beyond the newest state.
-  FeedImuUntil(estimator_->RequiredImuTime(data().frames[i].t) - 0.025);
+  FeedImuUntil(estimator_->RequiredImuTime(0, data().frames[i].t) - 0.025);
   ASSERT_TRUE(estimator_->propagated().has_value());
   const PropagatedState& p = *estimator_->propagated();
   EXPECT_DOUBLE_EQ(p.t_imu, data().imu[next_imu_ - 1].t);

@@ -32,7 +32,7 @@ TEST(EstimatorModels, FeatureVelocityModelReducesTheTimeOffsetError) {
       estimator_bench::RunEstimator(&estimator, sequence, frames, estimator_bench::TruthHandoff(sequence, frames, {}));
   ASSERT_EQ(run.final_status, EstimatorStatus::kTracking) << run.last_error;
   ASSERT_GT(run.frames.size(), 100u);
-  const double td_err = std::abs(run.frames.back().output.td - run.td_true);
+  const double td_err = std::abs(run.frames.back().output.camera0().td - run.td_true);
   std::printf("feature velocity: td err %.2f ms ATE %.4f m\n", td_err * 1e3, estimator_bench::AlignedAte(run.frames));
   EXPECT_LT(td_err, 0.005);
   EXPECT_LT(estimator_bench::AlignedAte(run.frames), 0.06);

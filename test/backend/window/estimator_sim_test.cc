@@ -62,7 +62,7 @@ TEST(EstimatorSim, RecoversExtrinsicAndTimeOffset) {
   ASSERT_EQ(run.final_status, EstimatorStatus::kTracking) << run.last_error;
   EXPECT_EQ(run.rejected_frames, 0) << run.last_error;
   ASSERT_GT(run.frames.size(), 300u);
-  const EstimatorFrameOutput& last = run.frames.back().output;
+  const CameraEstimate& last = run.frames.back().output.camera0();
   const double ate = estimator_bench::AlignedAte(run.frames);
   const double td_err_ms = std::abs(last.td - run.td_true) * 1e3;
   const double rot_err_deg = estimator_bench::RotationErrorDeg(last.T_b_c, run.T_b_c_true);
@@ -79,7 +79,7 @@ TEST(EstimatorSim, RecoversExtrinsicAndTimeOffset) {
   for (const auto& f : run.frames) {
     oldest += f.output.marginalization == MarginalizationKind::kOldest;
     second_newest += f.output.marginalization == MarginalizationKind::kSecondNewest;
-    ASSERT_TRUE(f.output.T_w_b.p().allFinite() && f.output.v_w_b.allFinite() && std::isfinite(f.output.td));
+    ASSERT_TRUE(f.output.T_w_b.p().allFinite() && f.output.v_w_b.allFinite() && std::isfinite(f.output.camera0().td));
     EXPECT_LE(f.output.num_landmarks, BackendOptions().estimator.max_landmarks);
   }
   EXPECT_GT(oldest, 100);
@@ -100,7 +100,7 @@ TEST(EstimatorSim, RecoversExtrinsicAndTimeOffset) {
 
   // Over the last quarter the calibration has settled: no frame far from the truth.
   for (size_t k = 3 * run.frames.size() / 4; k < run.frames.size(); ++k) {
-    EXPECT_LT(std::abs(run.frames[k].output.td - run.td_true), 3e-3) << k;
+    EXPECT_LT(std::abs(run.frames[k].output.camera0().td - run.td_true), 3e-3) << k;
   }
 }
 

@@ -48,17 +48,6 @@ void VisitFields(EstimatorOptions* o, Visitor&& visit) {
 constexpr const char* kReprojectionModel = "reprojection_model";
 constexpr const char* kRobustLoss = "robust_loss";
 
-template <typename Enum, typename Parse>
-Status ReadEnum(const YamlReader& reader, const char* key, Parse parse, Enum* value) {
-  if (!reader.Has(key)) return Status::Ok();
-  std::string name;
-  if (Status s = reader.Get(key, &name); !s.ok()) return s;
-  const StatusOr<Enum> parsed = parse(name);
-  if (!parsed.ok()) return reader.Error(key, parsed.status().message());
-  *value = *parsed;
-  return Status::Ok();
-}
-
 template <typename Options>
 Status ReadFields(const YamlReader& reader, Options* options, std::vector<std::string> known) {
   Status status = Status::Ok();

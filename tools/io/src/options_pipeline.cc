@@ -10,6 +10,7 @@
 namespace vio::io {
 namespace {
 
+constexpr const char* kEstimator = "estimator";
 constexpr const char* kFrontend = "frontend";
 constexpr const char* kInitializer = "initializer";
 constexpr const char* kBackend = "backend";
@@ -42,7 +43,8 @@ Status ReadImuNoiseScale(const YamlReader& reader, ImuNoiseScale* options) {
 }  // namespace
 
 Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
-  if (Status s = reader.CheckKnownKeys({kFrontend, kInitializer, kBackend, kImu}); !s.ok()) return s;
+  if (Status s = reader.CheckKnownKeys({kEstimator, kFrontend, kInitializer, kBackend, kImu}); !s.ok()) return s;
+  if (Status s = ReadEnum(reader, kEstimator, EstimatorKindFromString, &options->estimator); !s.ok()) return s;
   if (Status s = ReadFrontendOptions(reader.Child(kFrontend), &options->frontend); !s.ok()) return s;
   if (Status s = ReadInitializerOptions(reader.Child(kInitializer), &options->initializer); !s.ok()) return s;
   if (Status s = ReadBackendOptions(reader.Child(kBackend), &options->backend); !s.ok()) return s;
@@ -60,6 +62,7 @@ StatusOr<PipelineOptions> LoadPipelineOptions(const std::string& path) {
 
 YAML::Node PipelineOptionsToYaml(const PipelineOptions& options) {
   YAML::Node node;
+  node[kEstimator] = ToString(options.estimator);
   node[kFrontend] = FrontendOptionsToYaml(options.frontend);
   node[kInitializer] = InitializerOptionsToYaml(options.initializer);
   node[kBackend] = BackendOptionsToYaml(options.backend);

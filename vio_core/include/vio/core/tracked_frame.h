@@ -40,7 +40,10 @@ struct FrameStats {
 };
 
 struct TrackedFrame {
-  double t = 0.0;                            ///< Camera-clock time (s) of the image.
+  double t = 0.0;  ///< Camera-clock time (s) of the image.
+  /// Index of the camera the image came from, in the sensors' camera list; every feature's
+  /// FeatureObservation::camera equals it.
+  int camera = 0;
   std::vector<FeatureObservation> features;  ///< Ordered by id.
   FrameStats stats;
 };

@@ -8,7 +8,7 @@
 //   * before initialization: t_cam + td_guess + InitializerOptions::gyro.max_abs_td_s when the time
 //     offset is estimated (the exposure may lie anywhere within the initializer's |td| bound), and
 //     t_cam + td_guess when it is fixed;
-//   * while tracking: Estimator::RequiredImuTime(t_cam).
+//   * while tracking: Estimator::RequiredImuTime(camera, t_cam).
 // Queued frames are then processed in order, synchronously, inside AddImu / AddImage /
 // AddTrackedFrame: an image goes through the frontend step (TrackImage with RotationPrior), every
 // tracked frame through the backend step. Flush() processes what is left at the end of the data.
@@ -43,17 +43,19 @@ namespace vio {
 
 /// What the pipeline is told about the sensors (e.g. a dataset's sensor.yaml files).
 struct PipelineSensors {
-  /// The rig's cameras, indexed as FeatureObservation::camera. Intrinsics are used as given; T_b_c
-  /// and td are guesses: InitializerOptions' extrinsic_mode and td_mode decide whether they are
-  /// fixed, refined from, or ignored. The pipeline is monocular today (one tracker, the sliding
-  /// window): Validate() rejects an empty list and more than one camera.
+  /// The rig's cameras, indexed as FeatureObservation::camera; camera 0 is the base camera, the
+  /// only one the initializer reads. Intrinsics are used as given; T_b_c and td are guesses:
+  /// InitializerOptions' extrinsic_mode and td_mode decide whether camera 0's are fixed, refined
+  /// from, or ignored. The estimator reads as many as it can (Estimator::max_cameras(); the
+  /// sliding window is monocular): Create() refuses more.
   std::vector<CameraCalibration> cameras;
   ImuNoise imu_noise;
 
-  /// One camera with a valid model, finite pose and td; noise densities valid; names the failing field.
+  /// At least one camera, each with a valid model, finite pose and td; noise densities valid;
+  /// names the failing field.
   Status Validate() const;
 
-  /// Camera 0, the one the monocular pipeline tracks.
+  /// Camera 0, the base camera.
   const CameraCalibration& camera0() const { return cameras.front(); }
 };
 

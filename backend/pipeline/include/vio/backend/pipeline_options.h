@@ -1,7 +1,9 @@
 #pragma once
-// Options of the whole monocular pipeline (vio/backend/pipeline.h): one aggregate per module.
-// YAML mapping: vio/io/options_pipeline.h (sections `frontend:`, `initializer:`, `backend:`, `imu:`);
-// commented defaults: configs/euroc_mono.yaml.
+// Options of the whole pipeline (vio/backend/pipeline.h): the estimator choice and one aggregate
+// per module. YAML mapping: vio/io/options_pipeline.h (top-level `estimator:`, sections
+// `frontend:`, `initializer:`, `backend:`, `imu:`); commented defaults: configs/euroc_mono.yaml.
+
+#include <string>
 
 #include "vio/backend/options.h"
 #include "vio/core/imu.h"
@@ -29,10 +31,20 @@ struct ImuNoiseScale {
   Status Validate() const;
 };
 
+/// Which vio::Estimator the pipeline runs after the initializer.
+enum class EstimatorKind {
+  kWindow,  ///< The Ceres sliding window (backend/window; options in PipelineOptions::backend); monocular.
+  kMsckf,   ///< The multi-camera MSCKF (backend/msckf); not built yet: VioPipeline::Create rejects it.
+};
+/// "window" / "msckf".
+std::string ToString(EstimatorKind kind);
+StatusOr<EstimatorKind> EstimatorKindFromString(const std::string& name);
+
 struct PipelineOptions {
+  EstimatorKind estimator = EstimatorKind::kWindow;
   FrontendOptions frontend;
   InitializerOptions initializer;
-  BackendOptions backend;
+  BackendOptions backend;  ///< The sliding window's options (read when estimator is kWindow).
   /// Applied to the sensor's noise densities (PipelineSensors::imu_noise) for the initializer and
   /// the estimator alike.
   ImuNoiseScale imu_noise_scale;

@@ -31,7 +31,7 @@
 //
 // Data flow: the estimator holds no IMU; the caller owns an ImuBuffer (in the pipeline,
 // VioPipeline's) and passes it to Start(), AddFrame() and Propagate(). AddFrame() in strictly
-// increasing camera time, once the IMU reaches RequiredImuTime(t_cam); a frame whose IMU has not
+// increasing camera time, once the IMU reaches RequiredImuTime(0, t_cam); a frame whose IMU has not
 // arrived yet is rejected with a Status and nothing changes (the caller may retry later). Start()
 // hands over the initializer's window. The estimator has no threads, no I/O, no globals.
 //
@@ -62,7 +62,8 @@ namespace vio {
 /// only, whose mean focal length converts pixel sigmas and thresholds to the normalized image
 /// plane; that camera's T_b_c and td are not read (Start() takes them from the initializer).
 struct EstimatorSensors {
-  /// Exactly one camera: Validate() rejects an empty list and more than one camera.
+  /// Exactly one camera: Validate() rejects an empty list, and more than one camera with a message
+  /// saying that the sliding window is monocular.
   std::vector<CameraCalibration> cameras;
   ImuNoise imu_noise;
 
@@ -100,10 +101,12 @@ class SlidingWindowEstimator final : public Estimator {
   /// The newest state propagated with the IMU to the latest sample (unset unless tracking).
   const std::optional<PropagatedState>& propagated() const override;
   /// IMU time (t_cam + td) that the latest IMU sample must reach before AddFrame(t_cam).
-  double RequiredImuTime(double t_cam) const override;
+  double RequiredImuTime(int camera, double t_cam) const override;
 
   /// Forgets the window and the prior (options and sensors kept).
   void Reset() override;
+  /// 1: monocular; frames of another camera are rejected.
+  int max_cameras() const override { return 1; }
 
  private:
   struct Impl;

@@ -62,4 +62,17 @@ class YamlReader {
   std::string key_path_;
 };
 
+/// An enum written as a string: absent keeps *value; `parse` (name -> StatusOr<Enum>) rejects
+/// unknown names, and the error names file, line and key.
+template <typename Enum, typename Parse>
+Status ReadEnum(const YamlReader& reader, const char* key, Parse parse, Enum* value) {
+  if (!reader.Has(key)) return Status::Ok();
+  std::string name;
+  if (Status s = reader.Get(key, &name); !s.ok()) return s;
+  const StatusOr<Enum> parsed = parse(name);
+  if (!parsed.ok()) return reader.Error(key, parsed.status().message());
+  *value = *parsed;
+  return Status::Ok();
+}
+
 }  // namespace vio::io
