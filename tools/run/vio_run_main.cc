@@ -194,7 +194,9 @@ class RunRecorder {
       }
       ++init_reason_frames_[still ? "static_waiting_for_motion" : vio::ToString(o.init_reason)];
     }
-    if (o.estimate) AddEstimate(o);
+    // A state per camera-0 frame: the estimate after another camera's frame is the same state
+    // (estimator_interface.h), its calibration repeated at the next camera-0 frame.
+    if (o.estimate && o.camera == 0) AddEstimate(o);
     if (o.stage == vio::PipelineStage::kReset) in_segment_ = false;
     ++frames_since_progress_;
     if (o.t_cam >= next_progress_t_) LogProgress(o);
@@ -288,7 +290,9 @@ class PipelineConsumer : public vio::io::PlaybackConsumer {
  public:
   PipelineConsumer(vio::VioPipeline* pipeline, RunRecorder* recorder) : pipeline_(pipeline), recorder_(recorder) {}
   Status AddImu(const vio::ImuSample& sample) override { return pipeline_->AddImu(sample); }
-  Status AddImage(double t_cam, const cv::Mat& image) override { return pipeline_->AddImage(t_cam, image); }
+  Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
+    return pipeline_->AddImage(camera, t_cam, image);
+  }
   void AfterMeasurement() override {
     for (const vio::PipelineFrameOutput& o : pipeline_->TakeOutputs()) recorder_->Add(o);
   }

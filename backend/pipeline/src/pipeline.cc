@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <iterator>
 #include <limits>
 #include <utility>
 
@@ -30,6 +31,17 @@ std::string SecondsText(double t) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.6f", t);
   return buffer;
+}
+
+/// Marks a frame of `camera` (of `num_cameras`) as such: the frame's and every feature's camera
+/// index, and ids made unique across cameras (id * num_cameras + camera: increasing within a
+/// camera as the tracker's, unchanged with one camera).
+void TagCamera(int camera, int num_cameras, TrackedFrame* frame) {
+  frame->camera = camera;
+  for (FeatureObservation& f : frame->features) {
+    f.camera = camera;
+    f.id = f.id * num_cameras + camera;
+  }
 }
 
 /// The initializer's state of its newest keyframe, in the estimator's output form.
@@ -88,27 +100,33 @@ Status PipelineSensors::Validate() const {
 struct VioPipeline::Impl {
   /// A frame waiting for the IMU: an image to track or a frame already tracked.
   struct Pending {
+    int camera = 0;
     double t = 0.0;
     cv::Mat image;
     std::optional<TrackedFrame> tracked;
   };
 
-  Impl(const PipelineOptions& options_in, const PipelineSensors& sensors_in, FeatureTracker tracker_in,
+  Impl(const PipelineOptions& options_in, const PipelineSensors& sensors_in, std::vector<FeatureTracker> trackers_in,
        Initializer initializer_in, std::unique_ptr<Estimator> estimator_in)
       : options(options_in),
         sensors(sensors_in),
-        tracker(std::move(tracker_in)),
+        trackers(std::move(trackers_in)),
         initializer(std::move(initializer_in)),
-        estimator(std::move(estimator_in)) {}
+        estimator(std::move(estimator_in)),
+        last_enqueued_t(sensors.cameras.size()),
+        last_tracked_t(sensors.cameras.size()) {}
 
+  int num_cameras() const { return static_cast<int>(sensors.cameras.size()); }
   Status Enqueue(Pending pending);
   void ProcessReady(bool flush);
-  double RequiredImuTime(double t_cam) const;
+  double RequiredImuTime(int camera, double t_cam) const;
   /// The deterministic runner: the frontend step (images only), then the backend step.
   void Process(Pending pending);
   /// The backend step: a tracked frame to the initializer or the estimator.
   void BackendStep(const TrackedFrame& frame, PipelineFrameOutput* out);
-  std::optional<Eigen::Quaterniond> PredictRotation(double t_cam) const;
+  std::optional<Eigen::Quaterniond> PredictRotation(int camera, double t_cam) const;
+  /// Camera `camera`'s newest extrinsic and td: the last estimate's, else the sensors' guess.
+  CameraEstimate CurrentCalibration(int camera) const;
   void Initialize(const TrackedFrame& frame, PipelineFrameOutput* out);
   void HandOver(PipelineFrameOutput* out);
   void Track(const TrackedFrame& frame, PipelineFrameOutput* out);
@@ -122,16 +140,21 @@ struct VioPipeline::Impl {
 
   PipelineOptions options;
   PipelineSensors sensors;
-  FeatureTracker tracker;
+  /// One per camera, indexed as sensors.cameras.
+  std::vector<FeatureTracker> trackers;
   Initializer initializer;
-  /// The backend: the sliding window today (MakeEstimator), any vio::Estimator.
+  /// The backend (MakeEstimator, or the caller's), any vio::Estimator.
   std::unique_ptr<Estimator> estimator;
 
   bool tracking = false;
+  /// Frames of every camera waiting for the IMU, ordered by (stamp, camera).
   std::deque<Pending> queue;
-  std::optional<double> last_enqueued_t;
-  /// Stamp of the last frame the tracker (or the caller) delivered tracked.
-  std::optional<double> last_tracked_t;
+  /// Per camera: stamp of the last frame accepted.
+  std::vector<std::optional<double>> last_enqueued_t;
+  /// (stamp, camera) of the last frame processed: a later arrival before it is refused.
+  std::optional<std::pair<double, int>> last_processed;
+  /// Per camera: stamp of the last frame the tracker (or the caller) delivered tracked.
+  std::vector<std::optional<double>> last_tracked_t;
   /// The one IMU buffer: frame release and the gyro prior here, read (never copied) by the
   /// initializer and the estimator; trimmed to what the oldest frame still in play may need.
   ImuBuffer imu;
@@ -145,10 +168,32 @@ struct VioPipeline::Impl {
 StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const PipelineSensors& sensors) {
   if (Status s = options.Validate(); !s.ok()) return Status::Error("pipeline options: " + s.message());
   if (Status s = sensors.Validate(); !s.ok()) return s;
-  StatusOr<std::unique_ptr<CameraModel>> camera = sensors.camera0().MakeModel();
-  if (!camera.ok()) return camera.status();
-  StatusOr<FeatureTracker> tracker = FeatureTracker::Create(options.frontend, **camera);
-  if (!tracker.ok()) return tracker.status();
+  EstimatorSensors estimator_sensors;
+  estimator_sensors.cameras = sensors.cameras;
+  estimator_sensors.imu_noise = options.imu_noise_scale.Apply(sensors.imu_noise);
+  StatusOr<std::unique_ptr<Estimator>> estimator = MakeEstimator(options, estimator_sensors);
+  if (!estimator.ok()) return estimator.status();
+  return Create(options, sensors, std::move(estimator).value());
+}
+
+StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const PipelineSensors& sensors,
+                                          std::unique_ptr<Estimator> estimator) {
+  if (Status s = options.Validate(); !s.ok()) return Status::Error("pipeline options: " + s.message());
+  if (Status s = sensors.Validate(); !s.ok()) return s;
+  if (estimator == nullptr) return Status::Error("pipeline: no estimator");
+  if (static_cast<int>(sensors.cameras.size()) > estimator->max_cameras()) {
+    return Status::Error("the estimator reads " + std::to_string(estimator->max_cameras()) +
+                         " camera(s); sensors.cameras holds " + std::to_string(sensors.cameras.size()));
+  }
+  std::vector<FeatureTracker> trackers;
+  for (size_t i = 0; i < sensors.cameras.size(); ++i) {
+    StatusOr<std::unique_ptr<CameraModel>> camera = sensors.cameras[i].MakeModel();
+    if (!camera.ok()) return camera.status();
+    StatusOr<FeatureTracker> tracker = FeatureTracker::Create(options.frontend, **camera);
+    if (!tracker.ok())
+      return Status::Error("sensors.cameras[" + std::to_string(i) + "]: " + tracker.status().message());
+    trackers.push_back(std::move(tracker).value());
+  }
 
   InitializerSensors init_sensors;
   init_sensors.cameras = {sensors.camera0()};  // the initializer is monocular: camera 0
@@ -156,19 +201,8 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
   StatusOr<Initializer> initializer = Initializer::Create(options.initializer, init_sensors);
   if (!initializer.ok()) return initializer.status();
 
-  EstimatorSensors estimator_sensors;
-  estimator_sensors.cameras = sensors.cameras;
-  estimator_sensors.imu_noise = init_sensors.imu_noise;
-  StatusOr<std::unique_ptr<Estimator>> estimator = MakeEstimator(options, estimator_sensors);
-  if (!estimator.ok()) return estimator.status();
-  if (static_cast<int>(sensors.cameras.size()) > (*estimator)->max_cameras()) {
-    return Status::Error("estimator " + ToString(options.estimator) + " reads " +
-                         std::to_string((*estimator)->max_cameras()) + " camera(s); sensors.cameras holds " +
-                         std::to_string(sensors.cameras.size()));
-  }
-
-  return VioPipeline(std::make_unique<Impl>(options, sensors, std::move(tracker).value(),
-                                            std::move(initializer).value(), std::move(estimator).value()));
+  return VioPipeline(std::make_unique<Impl>(options, sensors, std::move(trackers), std::move(initializer).value(),
+                                            std::move(estimator)));
 }
 
 VioPipeline::VioPipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -188,8 +222,11 @@ Status VioPipeline::AddImu(const ImuSample& sample) {
   return Status::Ok();
 }
 
-Status VioPipeline::AddImage(double t_cam, const cv::Mat& image) {
+Status VioPipeline::AddImage(double t_cam, const cv::Mat& image) { return AddImage(0, t_cam, image); }
+
+Status VioPipeline::AddImage(int camera, double t_cam, const cv::Mat& image) {
   Impl::Pending pending;
+  pending.camera = camera;
   pending.t = t_cam;
   pending.image = image.clone();
   return impl_->Enqueue(std::move(pending));
@@ -197,6 +234,7 @@ Status VioPipeline::AddImage(double t_cam, const cv::Mat& image) {
 
 Status VioPipeline::AddTrackedFrame(const TrackedFrame& frame) {
   Impl::Pending pending;
+  pending.camera = frame.camera;
   pending.t = frame.t;
   pending.tracked = frame;
   return impl_->Enqueue(std::move(pending));
@@ -204,11 +242,23 @@ Status VioPipeline::AddTrackedFrame(const TrackedFrame& frame) {
 
 StatusOr<TrackedFrame> VioPipeline::TrackImage(double t_cam, const cv::Mat& image,
                                                const std::optional<Eigen::Quaterniond>& R_prev_curr) {
-  return impl_->tracker.Process(t_cam, image, R_prev_curr);
+  return TrackImage(0, t_cam, image, R_prev_curr);
 }
 
-std::optional<Eigen::Quaterniond> VioPipeline::RotationPrior(double t_cam) const {
-  return impl_->PredictRotation(t_cam);
+StatusOr<TrackedFrame> VioPipeline::TrackImage(int camera, double t_cam, const cv::Mat& image,
+                                               const std::optional<Eigen::Quaterniond>& R_prev_curr) {
+  Impl& p = *impl_;
+  if (camera < 0 || camera >= p.num_cameras()) return Status::Error("no camera " + std::to_string(camera));
+  StatusOr<TrackedFrame> frame = p.trackers[camera].Process(t_cam, image, R_prev_curr);
+  if (frame.ok()) TagCamera(camera, p.num_cameras(), &*frame);
+  return frame;
+}
+
+std::optional<Eigen::Quaterniond> VioPipeline::RotationPrior(double t_cam) const { return RotationPrior(0, t_cam); }
+
+std::optional<Eigen::Quaterniond> VioPipeline::RotationPrior(int camera, double t_cam) const {
+  if (camera < 0 || camera >= impl_->num_cameras()) return std::nullopt;
+  return impl_->PredictRotation(camera, t_cam);
 }
 
 void VioPipeline::Flush() { impl_->ProcessReady(true); }
@@ -225,16 +275,38 @@ const InitResult& VioPipeline::init_result() const { return impl_->initializer.r
 const PipelineStats& VioPipeline::stats() const { return impl_->stats; }
 
 Status VioPipeline::Impl::Enqueue(Pending pending) {
-  if (!std::isfinite(pending.t)) return Status::Error("frame: time is not finite");
-  if (last_enqueued_t && !(pending.t > *last_enqueued_t)) {
-    return Status::Error("frame at t = " + SecondsText(pending.t) + " s: not after the previous frame (" +
-                         SecondsText(*last_enqueued_t) + " s)");
+  if (pending.camera < 0 || pending.camera >= num_cameras()) {
+    return Status::Error("frame of camera " + std::to_string(pending.camera) + ": the sensors hold " +
+                         std::to_string(num_cameras()) + " camera(s)");
   }
-  last_enqueued_t = pending.t;
+  const std::string name = "frame of " + sensors.cameras[pending.camera].name;
+  if (!std::isfinite(pending.t)) return Status::Error(name + ": time is not finite");
+  std::optional<double>& last_t = last_enqueued_t[pending.camera];
+  if (last_t && !(pending.t > *last_t)) {
+    return Status::Error(name + " at t = " + SecondsText(pending.t) + " s: not after the previous frame (" +
+                         SecondsText(*last_t) + " s)");
+  }
+  if (pending.tracked) {
+    for (const FeatureObservation& f : pending.tracked->features) {
+      if (f.camera != pending.camera) {
+        return Status::Error(name + ": feature " + std::to_string(f.id) + " names camera " + std::to_string(f.camera));
+      }
+    }
+  }
+  const std::pair<double, int> key(pending.t, pending.camera);
+  if (last_processed && key < *last_processed) {
+    return Status::Error(name + " at t = " + SecondsText(pending.t) + " s: arrived after a later frame (" +
+                         SecondsText(last_processed->first) + " s) was processed");
+  }
+  last_t = pending.t;
   ++stats.frames_received;
-  queue.push_back(std::move(pending));
+  // In (stamp, camera) order: cameras deliver on their own schedules.
+  auto at = queue.end();
+  while (at != queue.begin() && key < std::make_pair(std::prev(at)->t, std::prev(at)->camera)) --at;
+  queue.insert(at, std::move(pending));
   if (static_cast<int>(queue.size()) > kMaxQueuedFrames) {
     PipelineFrameOutput out;
+    out.camera = queue.front().camera;
     out.t_cam = queue.front().t;
     CopyInitState(&out);
     Reject("frame waited for IMU beyond the queue bound (" + std::to_string(kMaxQueuedFrames) + " frames)", &out);
@@ -245,18 +317,21 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
   return Status::Ok();
 }
 
-double VioPipeline::Impl::RequiredImuTime(double t_cam) const {
-  if (tracking) return estimator->RequiredImuTime(0, t_cam);
+double VioPipeline::Impl::RequiredImuTime(int camera, double t_cam) const {
+  if (tracking) return estimator->RequiredImuTime(camera, t_cam);
+  // Camera 0's td is the initializer's to find within its bound; the others' guesses are as unsure.
   const double td_bound =
       options.initializer.td_mode == TimeOffsetMode::kEstimate ? options.initializer.gyro.max_abs_td_s : 0.0;
-  return CameraToImuTime(t_cam, sensors.camera0().td) + td_bound;
+  return CameraToImuTime(t_cam, sensors.cameras[camera].td) + td_bound;
 }
 
 void VioPipeline::Impl::ProcessReady(bool flush) {
   while (!queue.empty()) {
-    if (!flush && (imu.empty() || imu.back().t < RequiredImuTime(queue.front().t))) return;
+    const Pending& front = queue.front();
+    if (!flush && (imu.empty() || imu.back().t < RequiredImuTime(front.camera, front.t))) return;
     Pending pending = std::move(queue.front());
     queue.pop_front();
+    last_processed = std::make_pair(pending.t, pending.camera);
     Process(std::move(pending));
   }
 }
@@ -264,13 +339,16 @@ void VioPipeline::Impl::ProcessReady(bool flush) {
 void VioPipeline::Impl::Process(Pending pending) {
   const Clock::time_point start = Clock::now();
   PipelineFrameOutput out;
+  out.camera = pending.camera;
   out.t_cam = pending.t;
   TrackedFrame frame;
   if (pending.tracked) {
     frame = std::move(*pending.tracked);
   } else {
     const Clock::time_point frontend_start = Clock::now();
-    StatusOr<TrackedFrame> tracked = tracker.Process(pending.t, pending.image, PredictRotation(pending.t));
+    StatusOr<TrackedFrame> tracked =
+        trackers[pending.camera].Process(pending.t, pending.image, PredictRotation(pending.camera, pending.t));
+    if (tracked.ok()) TagCamera(pending.camera, num_cameras(), &*tracked);
     out.times.frontend_ms = MsSince(frontend_start);
     if (!tracked.ok()) {
       CopyInitState(&out);
@@ -287,33 +365,51 @@ void VioPipeline::Impl::Process(Pending pending) {
 }
 
 void VioPipeline::Impl::BackendStep(const TrackedFrame& frame, PipelineFrameOutput* out) {
-  last_tracked_t = frame.t;
+  last_tracked_t[frame.camera] = frame.t;
   out->num_features = static_cast<int>(frame.features.size());
   if (tracking) {
     Track(frame, out);
-  } else {
+  } else if (frame.camera == 0) {
     Initialize(frame, out);
+  } else {
+    // The initializer reads camera 0 only; the other cameras' tracks continue for the estimator.
+    CopyInitState(out);
+    out->stage = PipelineStage::kInitializing;
+    out->message = "waiting for the initializer (camera 0)";
   }
 }
 
-std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(double t_cam) const {
-  if (!options.frontend.use_rotation_prediction || !last_tracked_t) return std::nullopt;
-  Pose T_b_c = sensors.camera0().T_b_c;
-  double td = sensors.camera0().td;
+CameraEstimate VioPipeline::Impl::CurrentCalibration(int camera) const {
+  if (last_estimate) {
+    for (const CameraEstimate& c : last_estimate->cameras) {
+      if (c.camera == camera) return c;
+    }
+  }
+  CameraEstimate guess;
+  guess.camera = camera;
+  guess.T_b_c = sensors.cameras[camera].T_b_c;
+  guess.td = sensors.cameras[camera].td;
+  return guess;
+}
+
+std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(int camera, double t_cam) const {
+  const std::optional<double>& last_t = last_tracked_t[camera];
+  if (!options.frontend.use_rotation_prediction || !last_t) return std::nullopt;
+  const CameraEstimate calibration = CurrentCalibration(camera);
   Eigen::Vector3d bg = Eigen::Vector3d::Zero();
   if (last_estimate) {
-    T_b_c = last_estimate->camera0().T_b_c;
-    td = last_estimate->camera0().td;
     bg = last_estimate->bg;
   } else if (options.initializer.extrinsic_mode == ExtrinsicMode::kUnknown) {
     return std::nullopt;  // No camera-IMU rotation to map the gyro into the camera yet.
   } else if (initializer.result().static_prior) {
     bg = initializer.result().static_prior->bg;
   }
+  const double td = calibration.td;
   const std::optional<Eigen::Quaterniond> q_bprev_bcurr =
-      imu.IntegrateRotation(CameraToImuTime(*last_tracked_t, td), CameraToImuTime(t_cam, td), bg);
+      imu.IntegrateRotation(CameraToImuTime(*last_t, td), CameraToImuTime(t_cam, td), bg);
   if (!q_bprev_bcurr) return std::nullopt;
-  return T_b_c.q().conjugate() * *q_bprev_bcurr * T_b_c.q();
+  const Eigen::Quaterniond& q_b_c = calibration.T_b_c.q();
+  return q_b_c.conjugate() * *q_bprev_bcurr * q_b_c;
 }
 
 void VioPipeline::Impl::Initialize(const TrackedFrame& frame, PipelineFrameOutput* out) {
@@ -409,7 +505,8 @@ void VioPipeline::Impl::RecoverFromFailure(const TrackedFrame& frame, PipelineFr
   last_estimate.reset();
   estimator->Reset();
   RestartInitializer();
-  // The failed frame is the new initializer's first.
+  // A failed camera-0 frame is the new initializer's first.
+  if (frame.camera != 0) return;
   const Clock::time_point start = Clock::now();
   if (initializer.AddFrame(frame, imu).ok()) recent_frames.push_back(frame);
   out->times.initializer_ms = MsSince(start);
@@ -436,12 +533,23 @@ void VioPipeline::Impl::CopyInitState(PipelineFrameOutput* out) const {
 void VioPipeline::Impl::TrimImu() {
   // The oldest camera time the buffer may still serve: a frame kept for the hand-over, a queued
   // frame, the last tracked frame (gyro prediction), or what the newest sample could release.
-  double oldest_t_cam = imu.back().t - sensors.camera0().td;
-  if (last_tracked_t) oldest_t_cam = std::min(oldest_t_cam, *last_tracked_t);
-  if (!queue.empty()) oldest_t_cam = std::min(oldest_t_cam, queue.front().t);
-  if (!recent_frames.empty()) oldest_t_cam = std::min(oldest_t_cam, recent_frames.front().t);
-  // While tracking, td is the estimator's, within the initializer's bound of the guess.
-  imu.TrimBefore(ImuNeededFrom(oldest_t_cam, sensors.camera0().td, options.initializer.gyro.max_abs_td_s));
+  // Per camera, as its td guess differs. While tracking, td is the estimator's, within the
+  // initializer's bound of the guess.
+  double needed_from = std::numeric_limits<double>::infinity();
+  for (int camera = 0; camera < num_cameras(); ++camera) {
+    const double td = sensors.cameras[camera].td;
+    double oldest_t_cam = imu.back().t - td;
+    if (last_tracked_t[camera]) oldest_t_cam = std::min(oldest_t_cam, *last_tracked_t[camera]);
+    for (const Pending& p : queue) {
+      if (p.camera == camera) {
+        oldest_t_cam = std::min(oldest_t_cam, p.t);
+        break;
+      }
+    }
+    if (camera == 0 && !recent_frames.empty()) oldest_t_cam = std::min(oldest_t_cam, recent_frames.front().t);
+    needed_from = std::min(needed_from, ImuNeededFrom(oldest_t_cam, td, options.initializer.gyro.max_abs_td_s));
+  }
+  imu.TrimBefore(needed_from);
 }
 
 void VioPipeline::Impl::TrimRecentFrames() {

@@ -1,5 +1,6 @@
 #include "vio/io/dataset_player.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -22,8 +23,13 @@ double WallSeconds(Clock::time_point start) { return std::chrono::duration<doubl
 }  // namespace
 
 StatusOr<DatasetPlayer> DatasetPlayer::Create(const EurocDataset& dataset, const DatasetPlayerOptions& options) {
-  if (dataset.imu().empty() || dataset.calibration().cameras.empty() || dataset.images(0).empty()) {
-    return Status::Error("dataset player: the dataset has no IMU or no cam0 images");
+  if (dataset.imu().empty() || dataset.num_cameras() == 0) {
+    return Status::Error("dataset player: the dataset has no IMU or no camera");
+  }
+  for (int k = 0; k < dataset.num_cameras(); ++k) {
+    if (dataset.images(k).empty()) {
+      return Status::Error("dataset player: no images of " + dataset.calibration().cameras[k].name);
+    }
   }
   if (!std::isfinite(options.time_shift_s)) return Status::Error("dataset player: time_shift_s must be finite");
   if (!(options.max_seconds >= 0.0)) return Status::Error("dataset player: max_seconds must be >= 0");
@@ -33,9 +39,17 @@ StatusOr<DatasetPlayer> DatasetPlayer::Create(const EurocDataset& dataset, const
 
 StatusOr<PlaybackStats> DatasetPlayer::Play(PlaybackConsumer* consumer) const {
   PlaybackStats stats;
-  const double first_image_t = Seconds(dataset_->images(0).front().t_ns) + options_.time_shift_s;
+  // The images in the order the stream hands them out, every camera's.
   std::vector<std::string> image_paths;
-  for (const ImageRecord& r : dataset_->images(0)) image_paths.push_back(r.path);
+  TimestampNs first_image_ns = dataset_->images(0).front().t_ns;
+  EurocDataset::Stream listing = dataset_->MakeStream();
+  while (std::optional<Measurement> m = listing.Next()) {
+    if (const auto* record = std::get_if<ImageRecord>(&*m)) {
+      image_paths.push_back(record->path);
+      first_image_ns = std::min(first_image_ns, record->t_ns);
+    }
+  }
+  const double first_image_t = Seconds(first_image_ns) + options_.time_shift_s;
   ImagePrefetcher images(std::move(image_paths), options_.prefetch_images, cv::IMREAD_GRAYSCALE);
   EurocDataset::Stream stream = dataset_->MakeStream();
   while (std::optional<Measurement> m = stream.Next()) {
@@ -61,7 +75,7 @@ StatusOr<PlaybackStats> DatasetPlayer::Play(PlaybackConsumer* consumer) const {
         LOG(WARNING) << record.path << ": cannot read the image; skipped";
         continue;
       }
-      if (Status s = consumer->AddImage(t_cam, image); !s.ok()) {
+      if (Status s = consumer->AddImage(record.camera, t_cam, image); !s.ok()) {
         ++stats.frames_refused;
         LOG(WARNING) << record.path << ": " << s.message();
       }

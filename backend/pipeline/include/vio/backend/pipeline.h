@@ -1,17 +1,27 @@
 #pragma once
-// The monocular VIO pipeline: feature tracker (camera 0) -> staged initializer -> estimator (the
-// sliding window, through vio::Estimator), with re-initialization after an estimator failure.
+// The VIO pipeline: one feature tracker per camera -> staged initializer (camera 0) -> estimator
+// (any vio::Estimator: the sliding window or the MSCKF, PipelineOptions::estimator), with
+// re-initialization after an estimator failure.
 //
-// Data flow. IMU samples (IMU clock, strictly increasing) and frames (camera clock, strictly
-// increasing: images through AddImage, or already tracked frames through AddTrackedFrame) may
-// arrive in any interleaving. A frame waits in a bounded queue until the IMU covers its exposure:
+// Data flow. IMU samples (IMU clock, strictly increasing) and frames (each camera's clock, strictly
+// increasing per camera: images through AddImage, or already tracked frames through
+// AddTrackedFrame) may arrive in any interleaving. A frame waits in a bounded queue, ordered by
+// (stamp, camera) over all cameras, until the IMU covers its exposure (for its own camera's td):
 //   * before initialization: t_cam + td_guess + InitializerOptions::gyro.max_abs_td_s when the time
 //     offset is estimated (the exposure may lie anywhere within the initializer's |td| bound), and
 //     t_cam + td_guess when it is fixed;
 //   * while tracking: Estimator::RequiredImuTime(camera, t_cam).
-// Queued frames are then processed in order, synchronously, inside AddImu / AddImage /
-// AddTrackedFrame: an image goes through the frontend step (TrackImage with RotationPrior), every
-// tracked frame through the backend step. Flush() processes what is left at the end of the data.
+// Queued frames are then processed in that order, synchronously, inside AddImu / AddImage /
+// AddTrackedFrame: an image goes through its camera's frontend step (TrackImage with
+// RotationPrior), every tracked frame through the backend step; the estimator thus receives the
+// frames of all cameras in stamp order, each TrackedFrame naming its camera. A frame that arrives
+// after a later one (of any camera) was processed is refused. Flush() processes what is left at
+// the end of the data.
+//
+// Cameras. Camera 0 is the base camera: the initializer reads its frames only; frames of other
+// cameras before the hand-over are tracked (their tracks continue) and reported as kInitializing.
+// Feature ids are unique across cameras: the pipeline's trackers' ids become id * num_cameras +
+// camera (unchanged with one camera); frames given to AddTrackedFrame must already be so.
 //
 // Stages. Frames go to the Initializer until it succeeds; the recent tracked frames are kept so
 // that the estimator starts from the initializer's window (Estimator::Start). Then
@@ -78,6 +88,7 @@ struct PipelineTimes {
 
 /// The outcome of one frame.
 struct PipelineFrameOutput {
+  int camera = 0;      ///< The frame's camera (index into PipelineSensors::cameras).
   double t_cam = 0.0;  ///< Camera-clock stamp (s).
   PipelineStage stage = PipelineStage::kInitializing;
   int num_features = 0;  ///< Tracked features in the frame.
@@ -109,7 +120,12 @@ class VioPipeline {
   /// Frames waiting for IMU beyond this count are dropped, oldest first (3.2 s at 20 Hz).
   static constexpr int kMaxQueuedFrames = 64;
 
+  /// The estimator PipelineOptions::estimator names, made from `sensors` (every camera).
   static StatusOr<VioPipeline> Create(const PipelineOptions& options, const PipelineSensors& sensors);
+  /// With an estimator the caller made (another backend, a test's); it must read at least as many
+  /// cameras as `sensors` holds (Estimator::max_cameras()). PipelineOptions::estimator is ignored.
+  static StatusOr<VioPipeline> Create(const PipelineOptions& options, const PipelineSensors& sensors,
+                                      std::unique_ptr<Estimator> estimator);
 
   VioPipeline(VioPipeline&&) noexcept;
   VioPipeline& operator=(VioPipeline&&) noexcept;
@@ -120,11 +136,15 @@ class VioPipeline {
   /// goes to (initializer or estimator) refuse an accepted sample, that stage's Status is logged
   /// and returned.
   Status AddImu(const ImuSample& sample);
-  /// An 8-bit grey image of camera 0 stamped `t_cam` (camera clock, s); the pixels are copied.
-  /// A non-finite or non-increasing stamp is rejected with a Status; image content is checked by
-  /// the tracker when the frame is processed (a bad image gives a kRejected output).
+  /// An 8-bit grey image of `camera` stamped `t_cam` (that camera's clock, s); the pixels are
+  /// copied. An unknown camera, a non-finite or (for that camera) non-increasing stamp, or one
+  /// before a frame already processed is rejected with a Status; image content is checked by the
+  /// tracker when the frame is processed (a bad image gives a kRejected output).
+  Status AddImage(int camera, double t_cam, const cv::Mat& image);
+  /// Camera 0's image.
   Status AddImage(double t_cam, const cv::Mat& image);
-  /// A frame already tracked (undistorted normalized coordinates, ids stable across frames), e.g.
+  /// A frame already tracked (undistorted normalized coordinates, ids stable across frames and
+  /// unique across cameras, every FeatureObservation::camera equal to TrackedFrame::camera), e.g.
   /// from a simulator or another tracker; same time rules as AddImage.
   Status AddTrackedFrame(const TrackedFrame& frame);
   /// End of data: processes every queued frame with the IMU there is.
@@ -132,15 +152,22 @@ class VioPipeline {
 
   // The stage boundary. AddImage runs both steps in order on the caller's thread, the deterministic
   // runner; a threaded runner (issues 9, 10) calls them apart. Neither is thread-safe.
-  /// The frontend step alone: camera 0's tracker on `image` (camera clock t_cam), seeded by
-  /// `R_prev_curr` (rotation of this camera frame in the previous one: RotationPrior(t_cam), or
-  /// unset). The tracker advances; the frame does not enter the backend until AddTrackedFrame.
+  /// The frontend step alone: `camera`'s tracker on `image` (camera clock t_cam), seeded by
+  /// `R_prev_curr` (rotation of this camera frame in the previous one: RotationPrior(camera,
+  /// t_cam), or unset). The tracker advances; the frame (camera and ids set as AddTrackedFrame
+  /// wants them) does not enter the backend until AddTrackedFrame.
+  StatusOr<TrackedFrame> TrackImage(int camera, double t_cam, const cv::Mat& image,
+                                    const std::optional<Eigen::Quaterniond>& R_prev_curr);
+  /// Camera 0's frontend step.
   StatusOr<TrackedFrame> TrackImage(double t_cam, const cv::Mat& image,
                                     const std::optional<Eigen::Quaterniond>& R_prev_curr);
-  /// The frontend's gyro prior at t_cam: the IMU integrated since the last tracked frame with the
-  /// newest gyro bias, extrinsic and td; unset before the IMU covers t_cam, or while no camera-IMU
-  /// rotation is known (ExtrinsicMode::kUnknown before the first estimate), or when disabled by
+  /// The frontend's gyro prior for `camera` at t_cam: the IMU integrated since that camera's last
+  /// tracked frame with the newest gyro bias and that camera's newest extrinsic and td; unset for
+  /// an unknown camera, before the IMU covers t_cam, while no camera-IMU rotation is known
+  /// (ExtrinsicMode::kUnknown before the first estimate), or when disabled by
   /// FrontendOptions::use_rotation_prediction.
+  std::optional<Eigen::Quaterniond> RotationPrior(int camera, double t_cam) const;
+  /// Camera 0's gyro prior.
   std::optional<Eigen::Quaterniond> RotationPrior(double t_cam) const;
 
   /// Outputs of the frames processed since the last call, in order. The caller drains them.

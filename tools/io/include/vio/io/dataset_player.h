@@ -1,10 +1,12 @@
 #pragma once
-// Replays an EuRoC ASL dataset's camera 0 and imu0 in time order into a consumer (a VioPipeline
-// for vio_run; the MAVLink program and the batch tool to come), the one replay loop of the tools.
+// Replays an EuRoC ASL dataset's imu0 and every camera it was opened with (cam0..camN, each at its
+// own stamps) in time order into a consumer (a VioPipeline for vio_run; the MAVLink program and the
+// batch tool to come), the one replay loop of the tools.
 //
 // Time: seconds inside count from the first IMU stamp (origin_ns), since absolute epoch seconds
-// would leave a double only ~0.2 us of resolution; camera stamps are moved by time_shift_s on the
-// fly (the true td changes by -time_shift_s, vio/core/time.h). Images are decoded
+// would leave a double only ~0.2 us of resolution; the stamps of every camera are moved by
+// time_shift_s on the fly (every camera's true td changes by -time_shift_s, vio/core/time.h).
+// Order: by raw stamp, the IMU before images on ties and cameras by index (EurocDataset::Stream). Images are decoded
 // prefetch_images ahead on a worker thread (vio/io/image_prefetch.h); an unreadable image is
 // reported and skipped. A sample or image the consumer refuses is logged and counted, and the
 // replay goes on.
@@ -22,7 +24,7 @@ namespace vio::io {
 
 struct DatasetPlayerOptions {
   double time_shift_s = 0.0;  ///< Added to every camera stamp (s).
-  double max_seconds = 0.0;   ///< Stop after this much camera data (s); 0 = the whole sequence.
+  double max_seconds = 0.0;   ///< Stop after this much camera data (s, from the first image of any camera); 0 = all.
   int prefetch_images = 4;    ///< Images decoded ahead on a worker thread (0: on the caller's thread).
 };
 
@@ -40,15 +42,16 @@ class PlaybackConsumer {
  public:
   virtual ~PlaybackConsumer() = default;
   virtual Status AddImu(const ImuSample& sample) = 0;
-  /// An 8-bit grey image of camera 0 at camera time t_cam (s, shifted).
-  virtual Status AddImage(double t_cam, const cv::Mat& image) = 0;
+  /// An 8-bit grey image of dataset camera `camera` (EurocDataset's index: images(camera),
+  /// calibration().cameras[camera]) at camera time t_cam (s, shifted).
+  virtual Status AddImage(int camera, double t_cam, const cv::Mat& image) = 0;
   /// After every measurement, e.g. to drain the consumer's outputs.
   virtual void AfterMeasurement() {}
 };
 
 class DatasetPlayer {
  public:
-  /// `dataset` must hold imu0 and camera 0 images; it must outlive the player.
+  /// `dataset` must hold imu0 and images of every camera; it must outlive the player.
   static StatusOr<DatasetPlayer> Create(const EurocDataset& dataset, const DatasetPlayerOptions& options);
 
   /// Feeds every measurement (up to max_seconds of camera data) to `consumer`. An error only
