@@ -1,7 +1,8 @@
 # Everything after the frontend. Each estimator is its own target and depends on vio_core and
 # Ceres only; the pipeline composes frontend, initializer and an estimator.
 #   window/    the sliding-window estimator (target backend_window)
-#   msckf/     the MSCKF to come (see msckf/README.md; not built yet)
+#   msckf/     the multi-camera MSCKF (target backend_msckf; vio_core and Eigen only)
 #   pipeline/  VioPipeline and PipelineOptions (target backend_pipeline)
 add_subdirectory(window)
+add_subdirectory(msckf)
 add_subdirectory(pipeline)

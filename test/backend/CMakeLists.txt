@@ -1,2 +1,3 @@
 add_subdirectory(window)
+add_subdirectory(msckf)
 add_subdirectory(pipeline)

@@ -1,5 +1,5 @@
 #pragma once
-// Runs the sliding-window estimator on a feature-level simulated sequence: used by
+// Runs an estimator (the sliding window or the MSCKF) on a feature-level simulated sequence: used by
 // vio_estimator_bench and by the estimator tests (test/backend/estimator_*_test.cc), so both
 // exercise the same data path.
 //
@@ -123,7 +123,7 @@ inline double AlignedAte(const std::vector<SimRunFrame>& frames, size_t first = 
 /// Feeds the IMU and every frame after the hand-off; stops at the first failure.
 /// `on_frame` (optional) sees every output as it is produced.
 template <typename OnFrame>
-SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::SimulatedSequence& seq,
+SimRun RunEstimator(Estimator* estimator, const sim::SimulatedSequence& seq,
                     const std::vector<TrackedFrame>& frames, const InitEstimate& handoff, OnFrame&& on_frame) {
   SimRun run;
   run.T_b_c_true = seq.truth.cameras[0].T_b_c;
@@ -169,7 +169,7 @@ SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::SimulatedSeque
   return run;
 }
 
-inline SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::SimulatedSequence& seq,
+inline SimRun RunEstimator(Estimator* estimator, const sim::SimulatedSequence& seq,
                            const std::vector<TrackedFrame>& frames, const InitEstimate& handoff) {
   return RunEstimator(estimator, seq, frames, handoff, [](const SimRunFrame&) {});
 }
