@@ -1,7 +1,6 @@
 #include "vio/io/options_frontend.h"
 
-#include <string>
-#include <vector>
+#include "options_table.h"
 
 namespace vio::io {
 namespace {
@@ -41,27 +40,12 @@ void VisitFields(FrontendOptions* o, Visitor&& visit) {
 }  // namespace
 
 Status ReadFrontendOptions(const YamlReader& reader, FrontendOptions* options) {
-  FrontendOptions result = *options;
-  std::vector<std::string> known;
-  Status status = Status::Ok();
-  VisitFields(&result, [&](const char* key, auto* field) {
-    known.push_back(key);
-    if (status.ok()) status = reader.Get(key, field);
-  });
-  if (!status.ok()) return status;
-  if (Status s = reader.CheckKnownKeys(known); !s.ok()) return s;
-  if (Status s = result.Validate(); !s.ok()) {
-    return Status::Error(reader.source() + ": " + reader.key_path() + ": " + s.message());
-  }
-  *options = result;
-  return Status::Ok();
+  return ReadFieldTable(
+      reader, [](auto* o, auto&& visit) { VisitFields(o, visit); }, options);
 }
 
 YAML::Node FrontendOptionsToYaml(const FrontendOptions& options) {
-  FrontendOptions copy = options;
-  YAML::Node node(YAML::NodeType::Map);
-  VisitFields(&copy, [&](const char* key, auto* field) { node[key] = *field; });
-  return node;
+  return FieldTableToYaml(options, [](auto* o, auto&& visit) { VisitFields(o, visit); });
 }
 
 }  // namespace vio::io
