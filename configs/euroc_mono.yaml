@@ -6,8 +6,8 @@
 
 # Estimator after the initializer (vio::PipelineOptions::estimator): window = the Ceres sliding
 # window (monocular: camera 0 only; its options are the `backend:` section below) | msckf = the
-# multi-camera MSCKF (backend/msckf; not built yet, selecting it is an error). vio_run's --backend
-# overrides this key.
+# multi-camera MSCKF (backend/msckf; its options are the `msckf:` section below). vio_run's
+# --backend overrides this key.
 estimator: window
 
 # Visual frontend (vio::FrontendOptions): per-camera KLT tracking. Defaults suit EuRoC
@@ -162,6 +162,47 @@ backend:
     max_rotation_jump_deg: 30.0
     max_velocity_jump_m_s: 2.0
     max_imu_gap_s: 0.05              # longer gaps between IMU samples fail
+
+# Multi-camera MSCKF (vio::MsckfOptions; used when estimator: msckf): error-state EKF with clones at
+# camera-0 times and online calibration of every camera (vio/msckf/msckf.h). Every key is optional.
+msckf:
+  # --- Window ---
+  max_clones: 11                # clones kept; a track seen in this many is used at once
+  # --- Calibration states estimated online (false: kept at the hand-off / sensor values) ---
+  estimate_extrinsic: true      # T_b_c of every camera
+  estimate_td: true             # td of every camera
+  estimate_intrinsics: true     # fx fy cx cy and distortion of every camera (raw-pixel model)
+  # --- Measurements ---
+  pixel_sigma: 1.0              # feature position std (pixels)
+  min_track_observations: 3     # a feature needs this many usable observations
+  chi2_probability: 0.95        # chi-square (Mahalanobis) gate of each feature's projected residual
+  max_features_per_update: 80   # longest tracks first (<= 0: all)
+  # --- Triangulation (Gauss-Newton on the anchored inverse depth) ---
+  triangulation_max_iterations: 10
+  min_triangulation_angle_deg: 0.5   # largest angle between a feature's rays
+  min_depth_m: 0.1              # nearer than this to any observing camera: rejected
+  max_depth_m: 60.0             # farther than this from the anchor camera: rejected
+  max_triangulation_error_px: 10.0   # largest reprojection error after triangulation
+  # --- Consistency ---
+  first_estimate_jacobians: true     # FEJ: keeps the 4 unobservable directions (position, yaw) unobservable
+  # --- Initial std where the initializer's hand-off has no covariance (zero) ---
+  initial_tilt_sigma_deg: 1.0
+  initial_yaw_sigma_deg: 0.1    # unobservable: a small gauge prior
+  initial_position_sigma_m: 0.01     # unobservable: a small gauge prior
+  initial_velocity_sigma_m_s: 0.1
+  initial_gyro_bias_sigma: 0.01      # rad/s
+  initial_accel_bias_sigma: 0.1      # m/s^2
+  extrinsic_rotation_sigma_deg: 1.0
+  extrinsic_translation_sigma_m: 0.02
+  td_sigma_s: 0.005
+  focal_sigma_px: 5.0           # fx, fy (always from here: the hand-off has no intrinsics covariance)
+  principal_point_sigma_px: 5.0 # cx, cy
+  distortion_sigma: 0.01        # each distortion coefficient
+  # --- Failure detection ---
+  max_frames_without_update: 20 # camera-0 frames in a row with no feature passing the update
+  max_gyro_bias: 1.0            # rad/s
+  max_accel_bias: 2.5           # m/s^2
+  max_imu_gap_s: 0.05           # longest IMU gap between two camera-0 frames
 
 # Noise the initializer and the estimator assume (vio::ImuNoiseScale): the IMU's sensor.yaml densities
 # times these factors. A datasheet describes the sensor at rest; on a multirotor, rotor vibration and

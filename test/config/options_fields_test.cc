@@ -62,6 +62,7 @@ TEST(OptionsFields, EveryFieldOfEveryOptionsStructIsInItsYamlTable) {
       {"frontend", root + "/frontend/include/vio/frontend/options.h"},
       {"initializer", root + "/initializer/include/vio/initializer/options.h"},
       {"backend", root + "/backend/window/include/vio/backend/options.h"},
+      {"msckf", root + "/backend/msckf/include/vio/msckf/options.h"},
   };
   int structs_checked = 0;
   for (const auto& [section, header] : sections) {

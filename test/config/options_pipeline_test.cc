@@ -28,7 +28,7 @@ TEST(OptionsPipeline, ShippedConfigSetsEveryFieldExplicitly) {
   // Every parameter has its documented default in configs/: the file names every key the code has.
   const YAML::Node shipped = LoadYamlFile(kShippedConfig).value();
   const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
-  for (const char* section : {"frontend", "initializer", "backend", "imu"}) {
+  for (const char* section : {"frontend", "initializer", "backend", "msckf", "imu"}) {
     ASSERT_TRUE(shipped[section]) << section;
     for (const auto& key : all[section]) {
       const std::string name = key.first.as<std::string>();

@@ -52,6 +52,31 @@ assert len(calibration) - 1 == len(poses), "calibration.csv: one row per pose an
 assert all(r[2] == "cam0" and r[11] == "" for r in calibration[1:]), "cam0 rows, intrinsics not estimated"
 PY
 
+# The MSCKF backend on the same shifted sequence: same outputs, same tolerances, and every
+# calibration row carries the intrinsics it estimates online.
+"$run" --dataset "$work/sequence" --out "$work/run_msckf" --config "$config" --time_shift_ms 10 --backend msckf \
+  > "$work/run_msckf.out" 2> "$work/run_msckf.log" || { tail -n 40 "$work/run_msckf.log"; exit 1; }
+"$python" - "$work/run_msckf" <<'PY'
+import json, os, sys
+
+out = sys.argv[1]
+s = json.load(open(os.path.join(out, "summary.json")))
+assert s["estimator"] == "msckf", s["estimator"]
+assert s["init"]["initialized"], "never initialized: %s" % s["init"]
+assert s["frames_tracked"] > 100, s["frames_tracked"]
+err, ev = s["calibration_error"], s["evaluation"]
+print("msckf: ATE %.4f m, td err %.3f ms, R_b_c err %.3f deg, p_b_c err %.4f m, resets %d"
+      % (ev["ate_rmse_m"], err["td_ms"], err["rotation_deg"], err["translation_m"], s["resets"]))
+assert s["resets"] == 0, s["resets"]
+assert ev["ate_rmse_m"] < 0.08, ev["ate_rmse_m"]
+assert abs(err["td_ms"]) < 2.0, err["td_ms"]
+assert err["rotation_deg"] < 0.5, err["rotation_deg"]
+assert err["translation_m"] < 0.04, err["translation_m"]
+calibration = [line.split(",") for line in open(os.path.join(out, "calibration.csv")).read().splitlines()]
+tracked = [r for r in calibration[1:] if len(r[11].split()) == 8]
+assert len(tracked) > 100, "calibration.csv: the MSCKF's rows carry its 8 intrinsics"
+PY
+
 # Backend and camera selection: refused with a message naming why, before any output is written.
 expect_refusal() {  # expect_refusal MESSAGE ARGS...
   local message=$1; shift
@@ -60,7 +85,6 @@ expect_refusal() {  # expect_refusal MESSAGE ARGS...
   fi
   grep -q -- "$message" "$work/refused.log" || { echo "vio_run $*: no '$message' in:"; cat "$work/refused.log"; exit 1; }
 }
-expect_refusal "estimator msckf: not built yet" --backend msckf
 expect_refusal "unknown estimator 'kalman'" --backend kalman
 expect_refusal "'left' is not a camera name" --cameras left
 expect_refusal "cam0 is listed twice" --cameras cam0,cam0

@@ -123,8 +123,8 @@ inline double AlignedAte(const std::vector<SimRunFrame>& frames, size_t first = 
 /// Feeds the IMU and every frame after the hand-off; stops at the first failure.
 /// `on_frame` (optional) sees every output as it is produced.
 template <typename OnFrame>
-SimRun RunEstimator(Estimator* estimator, const sim::SimulatedSequence& seq,
-                    const std::vector<TrackedFrame>& frames, const InitEstimate& handoff, OnFrame&& on_frame) {
+SimRun RunEstimator(Estimator* estimator, const sim::SimulatedSequence& seq, const std::vector<TrackedFrame>& frames,
+                    const InitEstimate& handoff, OnFrame&& on_frame) {
   SimRun run;
   run.T_b_c_true = seq.truth.cameras[0].T_b_c;
   run.td_true = seq.truth.cameras[0].td;
@@ -153,7 +153,7 @@ SimRun RunEstimator(Estimator* estimator, const sim::SimulatedSequence& seq,
   }
   for (const TrackedFrame& frame : frames) {
     if (frame.t <= handoff.keyframes.back().t_cam) continue;
-    feed_imu_until(estimator->RequiredImuTime(0, frame.t));
+    feed_imu_until(estimator->RequiredImuTime(frame.camera, frame.t));
     StatusOr<EstimatorFrameOutput> out = estimator->AddFrame(frame, buffer);
     if (!out.ok()) {
       ++run.rejected_frames;
@@ -161,6 +161,7 @@ SimRun RunEstimator(Estimator* estimator, const sim::SimulatedSequence& seq,
       if (estimator->status() != EstimatorStatus::kTracking) break;
       continue;
     }
+    if (frame.camera != 0) continue;  // only stores its observations: the state is the last one's
     SimRunFrame f{*out, seq.trajectory->T_w_b(out->t_imu)};
     on_frame(f);
     run.frames.push_back(f);

@@ -23,6 +23,7 @@
 
 #include "sim_run.h"
 #include "vio/core/so3.h"
+#include "vio/core/stats.h"
 #include "vio/msckf/msckf.h"
 #include "vio/msckf/update.h"
 
@@ -91,6 +92,7 @@ InitEstimate DrawHandoff(const sim::SimulatedSequence& seq, const std::vector<Tr
 struct RunNees {
   std::vector<double> t;
   std::vector<double> nees;
+  std::vector<double> cpu_ms;  ///< processor time of each filter step
   bool tracking = false;
 };
 
@@ -116,6 +118,7 @@ RunNees Run(uint64_t seed, const MsckfOptions& base_options) {
         Eigen::Matrix<double, 6, 1> e;
         e << so3::Log(s.T_w_b.q().conjugate() * f.T_w_b_true.q()), f.T_w_b_true.p() - s.T_w_b.p();
         out.t.push_back(f.output.t_cam);
+        out.cpu_ms.push_back(f.output.solve_cpu_ms);
         out.nees.push_back(e.dot(s.pose_covariance.ldlt().solve(e)));
       });
   out.tracking = run.final_status == EstimatorStatus::kTracking;
@@ -158,18 +161,25 @@ int Main() {
         << n << '\n';
   }
   int failed = 0;
-  for (const RunNees& r : runs) failed += !r.tracking;
+  std::vector<double> cpu_ms;
+  for (const RunNees& r : runs) {
+    failed += !r.tracking;
+    cpu_ms.insert(cpu_ms.end(), r.cpu_ms.begin(), r.cpu_ms.end());
+  }
+  const double cpu_median = Median(cpu_ms);
+  const double cpu_p99 = Percentile(cpu_ms, 0.99);
   std::ofstream json(FLAGS_out + "/summary.json");
   json << "{\n  \"runs\": " << n << ",\n  \"failed_runs\": " << failed << ",\n  \"frames\": " << frames
        << ",\n  \"first_estimate_jacobians\": " << (FLAGS_first_estimate_jacobians ? "true" : "false")
        << ",\n  \"band_95\": [" << lower << ", " << upper
        << "],\n  \"fraction_inside\": " << static_cast<double>(inside) / frames
        << ",\n  \"fraction_above\": " << static_cast<double>(above) / frames << ",\n  \"mean_nees\": " << sum / frames
-       << "\n}\n";
+       << ",\n  \"filter_cpu_ms_median\": " << cpu_median << ",\n  \"filter_cpu_ms_p99\": " << cpu_p99 << "\n}\n";
   std::printf(
       "%d runs (%d failed), %zu frames: mean pose NEES %.2f (dof 6), 95 %% band [%.2f, %.2f], inside %.1f %% "
-      "of the frames, above %.1f %%\n",
-      n, failed, frames, sum / frames, lower, upper, 100.0 * inside / frames, 100.0 * above / frames);
+      "of the frames, above %.1f %%; filter step %.2f ms median, %.2f ms p99 processor time\n",
+      n, failed, frames, sum / frames, lower, upper, 100.0 * inside / frames, 100.0 * above / frames, cpu_median,
+      cpu_p99);
   return 0;
 }
 

@@ -82,17 +82,18 @@ struct StackedMeasurement {
 
 Status CheckFrame(const TrackedFrame& frame, int num_cameras) {
   if (!std::isfinite(frame.t)) return Status::Error("frame time is not finite");
+  if (frame.camera < 0 || frame.camera >= num_cameras) {
+    return Status::Error("frame at " + Seconds(frame.t) + " names camera " + std::to_string(frame.camera) + " of " +
+                         std::to_string(num_cameras));
+  }
   for (const FeatureObservation& f : frame.features) {
     if (!f.pixel.allFinite()) {
       return Status::Error("frame at " + Seconds(frame.t) + ": feature " + std::to_string(f.id) +
                            " has a non-finite pixel");
     }
-    if (f.camera < 0 || f.camera >= num_cameras) {
-      return Status::Error("frame at " + Seconds(frame.t) + ": feature " + std::to_string(f.id) + " names camera " +
-                           std::to_string(f.camera) + " of " + std::to_string(num_cameras));
-    }
-    if (f.camera != frame.features.front().camera) {
-      return Status::Error("frame at " + Seconds(frame.t) + ": features of several cameras in one frame");
+    if (f.camera != frame.camera) {
+      return Status::Error("frame at " + Seconds(frame.t) + " of camera " + std::to_string(frame.camera) +
+                           ": feature " + std::to_string(f.id) + " names camera " + std::to_string(f.camera));
     }
   }
   return Status::Ok();
@@ -258,7 +259,7 @@ Status MsckfEstimator::Impl::Start(const InitEstimate& estimate, const std::vect
       return Status::Error("msckf Start(): keyframe at " + Seconds(kf.t_cam) + " is not finite");
     }
     const bool has_frame = std::any_of(frames.begin(), frames.end(), [&](const TrackedFrame& f) {
-      return std::abs(f.t - kf.t_cam) < kSameStampTolerance;
+      return f.camera == 0 && std::abs(f.t - kf.t_cam) < kSameStampTolerance;
     });
     if (start == nullptr && has_frame && imu.Covers(kf.t_cam + estimate.td)) start = &kf;
   }
@@ -296,7 +297,10 @@ Status MsckfEstimator::Impl::Start(const InitEstimate& estimate, const std::vect
   for (const TrackedFrame& f : frames) {
     if (f.t >= start->t_cam - kSameStampTolerance && f.t <= t_newest + kSameStampTolerance) replay.push_back(&f);
   }
-  std::sort(replay.begin(), replay.end(), [](const TrackedFrame* a, const TrackedFrame* b) { return a->t < b->t; });
+  std::stable_sort(replay.begin(), replay.end(),
+                   [](const TrackedFrame* a, const TrackedFrame* b) { return a->t < b->t; });
+  // The filter starts at a camera-0 frame (the keyframe's).
+  while (!replay.empty() && replay.front()->camera != 0) replay.erase(replay.begin());
   for (const TrackedFrame* f : replay) {
     if (Status s = CheckFrame(*f, static_cast<int>(cameras.size())); !s.ok()) {
       Reset();
@@ -409,8 +413,7 @@ void MsckfEstimator::Impl::RestartPropagation(const ImuBuffer& imu) {
 // Features.
 
 void MsckfEstimator::Impl::AddObservations(const TrackedFrame& frame) {
-  if (frame.features.empty()) return;
-  const int camera = frame.features.front().camera;
+  const int camera = frame.camera;
   for (auto& [key, track] : tracks) {
     if (key.first == camera) track.lost = true;
   }
@@ -624,8 +627,15 @@ EstimatorFrameOutput MsckfEstimator::Impl::MakeOutput(double t_cam) const {
   out.v_w_b = imu_state.v_w_b;
   out.bg = imu_state.bg;
   out.ba = imu_state.ba;
-  out.T_b_c = cameras[0].T_b_c;
-  out.td = cameras[0].td;
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    CameraEstimate c;
+    c.camera = static_cast<int>(i);
+    c.T_b_c = cameras[i].T_b_c;
+    c.td = cameras[i].td;
+    if (cameras[i].intrinsics_index >= 0) c.intrinsics = cameras[i].model->params();
+    out.cameras.push_back(std::move(c));
+  }
+  out.pose_covariance = P.topLeftCorner<6, 6>();
   return out;
 }
 
@@ -639,14 +649,14 @@ StatusOr<EstimatorFrameOutput> MsckfEstimator::Impl::AddFrame(const TrackedFrame
   if (Status s = CheckFrame(frame, static_cast<int>(cameras.size())); !s.ok()) {
     return Status::Error("msckf AddFrame(): " + s.message());
   }
-  const int camera = frame.features.empty() ? 0 : frame.features.front().camera;
-  if (camera == 0) return AddBaseFrame(frame, imu);
+  if (frame.camera == 0) return AddBaseFrame(frame, imu);
   AddObservations(frame);
   return MakeOutput(clones.back().t_cam);
 }
 
 StatusOr<EstimatorFrameOutput> MsckfEstimator::Impl::AddBaseFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
   const auto start_time = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   if (frame.t <= clones.back().t_cam + kSameStampTolerance) {
     return Status::Error("msckf AddFrame(): frame at " + Seconds(frame.t) + " is not after the newest clone at " +
                          Seconds(clones.back().t_cam) + "; ignored");
@@ -671,13 +681,9 @@ StatusOr<EstimatorFrameOutput> MsckfEstimator::Impl::AddBaseFrame(const TrackedF
   AddClone(frame.t, imu);
   AddObservations(frame);
 
-  const auto update_start = std::chrono::steady_clock::now();
-  const std::clock_t update_cpu_start = std::clock();
   const std::vector<TrackKey> ready = SelectFeatures();
   const StackedMeasurement stacked = Update(ready);
   for (const TrackKey& key : ready) tracks.erase(key);
-  const double update_ms = MsSince(update_start);
-  const double update_cpu_ms = CpuMsSince(update_cpu_start);
 
   if (stacked.features > 0) {
     frames_without_update = 0;
@@ -698,10 +704,11 @@ StatusOr<EstimatorFrameOutput> MsckfEstimator::Impl::AddBaseFrame(const TrackedF
   out.marginalization_ms = marginalization_ms;
   out.num_landmarks = stacked.features;
   out.num_outliers_removed = stacked.gated;
-  out.solve_ms = update_ms;
-  out.solve_cpu_ms = update_cpu_ms;
   RestartPropagation(imu);
-  out.total_ms = MsSince(start_time);
+  // The filter's whole step (propagation, cloning, update, marginalization) is its "solve".
+  out.solve_ms = MsSince(start_time);
+  out.solve_cpu_ms = CpuMsSince(cpu_start);
+  out.total_ms = out.solve_ms;
   return out;
 }
 
@@ -736,9 +743,12 @@ EstimatorStatus MsckfEstimator::status() const { return impl_->status; }
 EstimatorFailure MsckfEstimator::failure() const { return impl_->failure; }
 const std::string& MsckfEstimator::failure_message() const { return impl_->failure_message; }
 const std::optional<PropagatedState>& MsckfEstimator::propagated() const { return impl_->propagated; }
-double MsckfEstimator::RequiredImuTime(double t_cam) const {
-  return impl_->cameras.empty() ? t_cam : CameraToImuTime(t_cam, impl_->td0());
+double MsckfEstimator::RequiredImuTime(int camera, double t_cam) const {
+  CHECK(camera >= 0 && camera < max_cameras()) << "RequiredImuTime: no camera " << camera;
+  const double td = impl_->cameras.empty() ? impl_->sensors.cameras[camera].td : impl_->cameras[camera].td;
+  return CameraToImuTime(t_cam, td);
 }
+int MsckfEstimator::max_cameras() const { return static_cast<int>(impl_->sensors.cameras.size()); }
 void MsckfEstimator::Reset() { impl_->Reset(); }
 
 std::optional<MsckfSnapshot> MsckfEstimator::Snapshot() const {

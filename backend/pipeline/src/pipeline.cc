@@ -13,6 +13,7 @@
 #include "vio/backend/estimator.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/time.h"
+#include "vio/msckf/msckf.h"
 
 namespace vio {
 namespace {
@@ -59,9 +60,14 @@ StatusOr<std::unique_ptr<Estimator>> MakeEstimator(const PipelineOptions& option
       if (!window.ok()) return Status::Error("estimator window: " + window.status().message());
       return std::unique_ptr<Estimator>(std::make_unique<SlidingWindowEstimator>(std::move(window).value()));
     }
-    case EstimatorKind::kMsckf:
-      return Status::Error("estimator msckf: not built yet (backend/msckf has no target); choose window",
-                           StatusCode::kInvalidArgument);
+    case EstimatorKind::kMsckf: {
+      MsckfSensors msckf_sensors;
+      msckf_sensors.cameras = sensors.cameras;
+      msckf_sensors.imu_noise = sensors.imu_noise;
+      StatusOr<MsckfEstimator> msckf = MsckfEstimator::Create(options.msckf, msckf_sensors);
+      if (!msckf.ok()) return Status::Error("estimator msckf: " + msckf.status().message());
+      return std::unique_ptr<Estimator>(std::make_unique<MsckfEstimator>(std::move(msckf).value()));
+    }
   }
   return Status::Error("estimator: unknown kind");
 }
@@ -124,7 +130,7 @@ struct VioPipeline::Impl {
   PipelineSensors sensors;
   FeatureTracker tracker;
   Initializer initializer;
-  /// The backend: the sliding window today (MakeEstimator), any vio::Estimator.
+  /// The backend (MakeEstimator): the sliding window or the MSCKF, any vio::Estimator.
   std::unique_ptr<Estimator> estimator;
 
   bool tracking = false;

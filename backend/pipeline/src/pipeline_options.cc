@@ -43,6 +43,7 @@ Status PipelineOptions::Validate() const {
   if (Status s = frontend.Validate(); !s.ok()) return Status::Error("frontend: " + s.message());
   if (Status s = initializer.Validate(); !s.ok()) return Status::Error("initializer: " + s.message());
   if (Status s = backend.Validate(); !s.ok()) return Status::Error("backend: " + s.message());
+  if (Status s = msckf.Validate(); !s.ok()) return s;  // its messages start with "msckf."
   if (Status s = imu_noise_scale.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
   return Status::Ok();
 }

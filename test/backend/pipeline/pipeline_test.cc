@@ -184,14 +184,16 @@ TEST_F(PipelineTest, RejectsBadSensorsAndOptions) {
   EXPECT_NE(bad_options.status().message().find("frontend"), std::string::npos) << bad_options.status().message();
 }
 
-TEST_F(PipelineTest, EstimatorChoiceWithoutItsTargetIsAnError) {
+TEST_F(PipelineTest, EstimatorChoiceMakesEitherBackend) {
   PipelineOptions options = TestOptions();
   options.estimator = EstimatorKind::kMsckf;
-  StatusOr<VioPipeline> msckf = VioPipeline::Create(options, TrueSensors(*sequence_));
-  ASSERT_FALSE(msckf.ok());
-  EXPECT_EQ(msckf.status().code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(msckf.status().message().find("estimator msckf: not built yet"), std::string::npos)
-      << msckf.status().message();
+  EXPECT_TRUE(VioPipeline::Create(options, TrueSensors(*sequence_)).ok());
+  // Its options are validated on the way in.
+  options.msckf.max_clones = 0;
+  StatusOr<VioPipeline> bad = VioPipeline::Create(options, TrueSensors(*sequence_));
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("msckf.max_clones"), std::string::npos) << bad.status().message();
+  options = TestOptions();
   options.estimator = EstimatorKind::kWindow;
   EXPECT_TRUE(VioPipeline::Create(options, TrueSensors(*sequence_)).ok());
 }

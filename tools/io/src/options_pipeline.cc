@@ -6,6 +6,7 @@
 #include "vio/io/options_backend.h"
 #include "vio/io/options_frontend.h"
 #include "vio/io/options_initializer.h"
+#include "vio/io/options_msckf.h"
 
 namespace vio::io {
 namespace {
@@ -14,6 +15,7 @@ constexpr const char* kEstimator = "estimator";
 constexpr const char* kFrontend = "frontend";
 constexpr const char* kInitializer = "initializer";
 constexpr const char* kBackend = "backend";
+constexpr const char* kMsckf = "msckf";
 constexpr const char* kImu = "imu";
 
 // One table drives reading and writing of the imu: section.
@@ -43,11 +45,12 @@ Status ReadImuNoiseScale(const YamlReader& reader, ImuNoiseScale* options) {
 }  // namespace
 
 Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
-  if (Status s = reader.CheckKnownKeys({kEstimator, kFrontend, kInitializer, kBackend, kImu}); !s.ok()) return s;
+  if (Status s = reader.CheckKnownKeys({kEstimator, kFrontend, kInitializer, kBackend, kMsckf, kImu}); !s.ok()) return s;
   if (Status s = ReadEnum(reader, kEstimator, EstimatorKindFromString, &options->estimator); !s.ok()) return s;
   if (Status s = ReadFrontendOptions(reader.Child(kFrontend), &options->frontend); !s.ok()) return s;
   if (Status s = ReadInitializerOptions(reader.Child(kInitializer), &options->initializer); !s.ok()) return s;
   if (Status s = ReadBackendOptions(reader.Child(kBackend), &options->backend); !s.ok()) return s;
+  if (Status s = ReadMsckfOptions(reader.Child(kMsckf), &options->msckf); !s.ok()) return s;
   return ReadImuNoiseScale(reader.Child(kImu), &options->imu_noise_scale);
 }
 
@@ -66,6 +69,7 @@ YAML::Node PipelineOptionsToYaml(const PipelineOptions& options) {
   node[kFrontend] = FrontendOptionsToYaml(options.frontend);
   node[kInitializer] = InitializerOptionsToYaml(options.initializer);
   node[kBackend] = BackendOptionsToYaml(options.backend);
+  node[kMsckf] = MsckfOptionsToYaml(options.msckf);
   ImuNoiseScale scale = options.imu_noise_scale;
   YAML::Node imu(YAML::NodeType::Map);
   VisitFields(&scale, [&](const char* key, double* field) { imu[key] = *field; });

@@ -32,6 +32,11 @@
 // and its covariances (zero ones replaced by the MsckfOptions priors), then runs the given frames
 // up to the newest keyframe. Other cameras start from their configured calibration.
 //
+// Output: EstimatorFrameOutput with every camera's calibration (intrinsics when estimated) and
+// the IMU pose covariance; solve_ms / solve_cpu_ms (wall / processor time) cover the whole filter
+// step of a base frame (propagation, cloning, update, marginalization); num_landmarks counts the
+// features used in the update, num_outliers_removed those the chi-square gate rejected.
+//
 // Failure (status() kFailed, until Reset()): a non-finite state or covariance, |bg| or |ba| beyond
 // bounds, an IMU gap, or MsckfOptions::max_frames_without_update base frames in a row in which
 // no feature passed the gate. Never a NaN state: the check runs after every update.
@@ -67,8 +72,8 @@ struct MsckfSnapshot {
   std::vector<Pose> T_b_c;                  ///< per camera
   std::vector<double> td;                   ///< per camera (s)
   std::vector<Eigen::VectorXd> intrinsics;  ///< per camera, camera.h's order
-  /// Covariance of the IMU pose's error [dtheta (body), dp_w_b] (vio/msckf/state.h).
-  Eigen::Matrix<double, 6, 6> pose_covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  /// Covariance of the IMU pose's error [dtheta (body), dp_w_b] (vio/msckf/state.h, PoseCovariance).
+  PoseCovariance pose_covariance = PoseCovariance::Zero();
   int num_clones = 0;
   int state_dim = 0;
 };
@@ -82,8 +87,9 @@ class MsckfEstimator final : public Estimator {
   ~MsckfEstimator() override;
 
   Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames, const ImuBuffer& imu) override;
-  /// A base-camera frame (every feature's camera 0) propagates, clones and updates; a frame of
-  /// another camera only stores its observations (the output is then the current state).
+  /// A base-camera frame (TrackedFrame::camera 0) propagates, clones and updates; a frame of
+  /// another camera only stores its observations (the output is then the current state). Every
+  /// feature's FeatureObservation::camera must equal the frame's camera.
   StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) override;
   void Propagate(const ImuBuffer& imu) override;
 
@@ -91,9 +97,11 @@ class MsckfEstimator final : public Estimator {
   EstimatorFailure failure() const override;
   const std::string& failure_message() const override;
   const std::optional<PropagatedState>& propagated() const override;
-  /// t_cam + td_0.
-  double RequiredImuTime(double t_cam) const override;
+  /// t_cam + td of `camera`.
+  double RequiredImuTime(int camera, double t_cam) const override;
   void Reset() override;
+  /// Every camera of its sensors.
+  int max_cameras() const override;
 
   /// The current estimate (unset unless tracking).
   std::optional<MsckfSnapshot> Snapshot() const;

@@ -10,6 +10,7 @@
 #include "vio/core/status.h"
 #include "vio/frontend/options.h"
 #include "vio/initializer/options.h"
+#include "vio/msckf/options.h"
 
 namespace vio {
 
@@ -34,7 +35,7 @@ struct ImuNoiseScale {
 /// Which vio::Estimator the pipeline runs after the initializer.
 enum class EstimatorKind {
   kWindow,  ///< The Ceres sliding window (backend/window; options in PipelineOptions::backend); monocular.
-  kMsckf,   ///< The multi-camera MSCKF (backend/msckf); not built yet: VioPipeline::Create rejects it.
+  kMsckf,   ///< The multi-camera MSCKF (backend/msckf; options in PipelineOptions::msckf).
 };
 /// "window" / "msckf".
 std::string ToString(EstimatorKind kind);
@@ -45,6 +46,7 @@ struct PipelineOptions {
   FrontendOptions frontend;
   InitializerOptions initializer;
   BackendOptions backend;  ///< The sliding window's options (read when estimator is kWindow).
+  MsckfOptions msckf;      ///< The MSCKF's options (read when estimator is kMsckf).
   /// Applied to the sensor's noise densities (PipelineSensors::imu_noise) for the initializer and
   /// the estimator alike.
   ImuNoiseScale imu_noise_scale;
