@@ -14,6 +14,7 @@
 #include "vio/backend/estimator.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/time.h"
+#include "vio/msckf/msckf.h"
 
 namespace vio {
 namespace {
@@ -71,9 +72,14 @@ StatusOr<std::unique_ptr<Estimator>> MakeEstimator(const PipelineOptions& option
       if (!window.ok()) return Status::Error("estimator window: " + window.status().message());
       return std::unique_ptr<Estimator>(std::make_unique<SlidingWindowEstimator>(std::move(window).value()));
     }
-    case EstimatorKind::kMsckf:
-      return Status::Error("estimator msckf: not built yet (backend/msckf has no target); choose window",
-                           StatusCode::kInvalidArgument);
+    case EstimatorKind::kMsckf: {
+      MsckfSensors msckf_sensors;
+      msckf_sensors.cameras = sensors.cameras;
+      msckf_sensors.imu_noise = sensors.imu_noise;
+      StatusOr<MsckfEstimator> msckf = MsckfEstimator::Create(options.msckf, msckf_sensors);
+      if (!msckf.ok()) return Status::Error("estimator msckf: " + msckf.status().message());
+      return std::unique_ptr<Estimator>(std::make_unique<MsckfEstimator>(std::move(msckf).value()));
+    }
   }
   return Status::Error("estimator: unknown kind");
 }
@@ -143,7 +149,7 @@ struct VioPipeline::Impl {
   /// One per camera, indexed as sensors.cameras.
   std::vector<FeatureTracker> trackers;
   Initializer initializer;
-  /// The backend (MakeEstimator, or the caller's), any vio::Estimator.
+  /// The backend (MakeEstimator: the sliding window or the MSCKF; or the caller's), any vio::Estimator.
   std::unique_ptr<Estimator> estimator;
 
   bool tracking = false;
