@@ -17,6 +17,11 @@ option(VIO_WARNINGS_AS_ERRORS "Treat compiler warnings as errors" OFF)
 set(VIO_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Real EuRoC material used by some tests (see ../shared/data/README.md); tests skip what is absent")
 
+set(VIO_SANITIZE "" CACHE STRING
+    "Sanitizers for every target of this project, comma-separated: address,undefined or thread (empty: none)")
+option(VIO_FUZZ "Build the libFuzzer harnesses of test/fuzz (clang only)" OFF)
+include(cmake/sanitizers.cmake)
+
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
@@ -29,7 +34,9 @@ find_package(gflags REQUIRED)
 
 # Per-target warnings: only our own code, never third-party headers.
 function(vio_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+  # -Wshadow=local is GCC's; clang (the fuzz build) has no such option.
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local>
+                                           -Wnon-virtual-dtor)
   if(VIO_WARNINGS_AS_ERRORS)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

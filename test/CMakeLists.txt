@@ -1,6 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The suites that scripts/test_sanitize.sh builds and runs under ASan+UBSan (ctest label
+# "sanitize", build target sanitize_subset): parsers, geometry, factors, marginalization, the
+# tracker and the pipeline end to end, within CI's time budget (README, "Sanitizers").
+set(VIO_SANITIZE_SUBSET
+  camera_test imu_buffer_test imu_test pose_interpolation_test preintegration_test se3_test so3_test stats_test
+  status_test
+  csv_test dataset_player_test euroc_test image_prefetch_test timeshift_test yaml_util_test
+  options_fields_test options_pipeline_test
+  json_test trajectory_io_test
+  affine_alignment_test corner_response_test feature_tracker_test
+  sfm_test
+  factors_test marginalization_test estimator_input_test pose_manifold_test
+  pipeline_test)
+
 # One executable per *_test.cc; LIBS are linked besides GTest.
 function(vio_add_gtest src)
   cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
@@ -8,13 +22,18 @@ function(vio_add_gtest src)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} vio_test_util GTest::gtest GTest::gmock GTest::gtest_main)
   vio_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
+  set(properties ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
+  if(name IN_LIST VIO_SANITIZE_SUBSET)
+    list(APPEND properties LABELS sanitize)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 add_library(vio_test_util INTERFACE)
 target_include_directories(vio_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vio_test_util INTERFACE VIO_DEFAULT_DATA_DIR="${VIO_SHARED_DATA_DIR}")
+
+add_custom_target(sanitize_subset)  # the subset's executables; test/fuzz adds its replays
 
 file(GLOB TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area ${TEST_AREAS})
@@ -22,6 +41,8 @@ foreach(area ${TEST_AREAS})
     add_subdirectory(${area})
   endif()
 endforeach()
+
+add_dependencies(sanitize_subset ${VIO_SANITIZE_SUBSET})
 
 add_test(NAME install_and_find_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_consumer_test.sh ${CMAKE_BINARY_DIR})

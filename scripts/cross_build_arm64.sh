@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# cross_build_arm64.sh [TARGET] : cross-builds the libraries and the test suite for aarch64 into
+# ./build-arm64 and runs the tests under qemu-aarch64-static. TARGET (a build target, default all)
+# narrows the build, e.g. sanitize_subset; then only the tests it built run (ctest -L sanitize).
+#
+# Debian's multiarch route (dpkg --add-architecture arm64; apt-get install libceres-dev:arm64 ...)
+# conflicts on bookworm: apt wants to remove the amd64 libopencv-dev, libceres-dev, glog and gflags
+# development packages (their headers are not Multi-Arch: same), which would break the native build.
+# So the arm64 packages are unpacked, not installed, into a sysroot of their own (mmdebstrap
+# --variant=extract, about 1.2 GB; VIO_ARM64_SYSROOT, default /opt/vio-sysroot-arm64), and the
+# cross compiler and qemu are pointed at it. Too slow for CI (README, "ARM cross-build").
+set -euo pipefail
+cd "$(dirname "$0")/.."
+target="${1:-all}"
+sysroot="${VIO_ARM64_SYSROOT:-/opt/vio-sysroot-arm64}"
+scripts/install_debian_packages.sh crossbuild-essential-arm64 qemu-user-static mmdebstrap ninja-build cmake
+if [ ! -f "$sysroot/usr/lib/aarch64-linux-gnu/libceres.so" ]; then
+  mmdebstrap --variant=extract --architectures=arm64 \
+    --include=libc6-dev,libstdc++-12-dev,libceres-dev,libeigen3-dev,libopencv-dev,libgflags-dev,libgoogle-glog-dev,libyaml-cpp-dev,libgtest-dev,libgmock-dev \
+    bookworm "$sysroot" "deb http://deb.debian.org/debian bookworm main"
+fi
+# Unpacked, not installed: no maintainer scripts ran, so make the links update-alternatives would.
+lib="$sysroot/usr/lib/aarch64-linux-gnu"
+for so in libblas.so.3 libblas.so liblapack.so.3 liblapack.so; do
+  [ -e "$lib/$so" ] || ln -sf "atlas/$so" "$lib/$so"
+done
+cmake -S . -B build-arm64 -G Ninja -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchain-aarch64-linux-gnu.cmake" -DCMAKE_SYSROOT="$sysroot"
+cmake --build build-arm64 --parallel "$(nproc)" --target "$target"
+labels=()
+[ "$target" = all ] || labels=(-L sanitize)
+start=$(date +%s)
+ctest --test-dir build-arm64 "${labels[@]}" --output-on-failure --parallel "$(nproc)" --timeout 1800 || status=$?
+echo "cross_build_arm64: ctest under qemu took $(( $(date +%s) - start )) s"
+exit "${status:-0}"
