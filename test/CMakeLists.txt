@@ -3,7 +3,9 @@ include(GoogleTest)
 
 # The suites that scripts/test_sanitize.sh builds and runs under ASan+UBSan (ctest label
 # "sanitize", build target sanitize_subset): parsers, geometry, factors, marginalization, the
-# tracker and the pipeline end to end, within CI's time budget (README, "Sanitizers").
+# tracker, the estimator's input handling, and (through the fuzz replays) the pipeline's input API.
+# Not pipeline_test: its three end-to-end runs take 100-200 s each in Release on this loaded
+# machine, about 12x that under ASan, past CI's budget (README, "Sanitizers").
 set(VIO_SANITIZE_SUBSET
   camera_test imu_buffer_test imu_test pose_interpolation_test preintegration_test se3_test so3_test stats_test
   status_test
@@ -12,8 +14,7 @@ set(VIO_SANITIZE_SUBSET
   json_test trajectory_io_test
   affine_alignment_test corner_response_test feature_tracker_test
   sfm_test
-  factors_test marginalization_test estimator_input_test pose_manifold_test
-  pipeline_test)
+  factors_test marginalization_test estimator_input_test pose_manifold_test)
 
 # One executable per *_test.cc; LIBS are linked besides GTest.
 function(vio_add_gtest src)

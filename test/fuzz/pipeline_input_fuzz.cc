@@ -13,9 +13,11 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 
+#include <glog/logging.h>
 #include <opencv2/core.hpp>
 
 #include "vio/backend/pipeline.h"
@@ -64,7 +66,7 @@ double DecodeValue(uint8_t b, double level) {
 
 vio::PipelineOptions SmallOptions() {
   vio::PipelineOptions options;
-  options.frontend.max_features = 12;
+  options.frontend.max_features = 16;
   options.frontend.min_distance_px = 3.0;
   options.frontend.grid_cols = 2;
   options.frontend.grid_rows = 2;
@@ -74,9 +76,9 @@ vio::PipelineOptions SmallOptions() {
   options.frontend.affine_half_window_px = 3;
   options.initializer.keyframes.min_parallax_px = 1.0;
   options.initializer.keyframes.min_tracked_features = 6;
-  options.initializer.keyframes.min_keyframes = 3;
-  options.initializer.keyframes.max_keyframes = 5;
-  options.initializer.sfm.min_common_features = 6;
+  options.initializer.keyframes.min_keyframes = 5;
+  options.initializer.keyframes.max_keyframes = 8;
+  options.initializer.sfm.min_common_features = 8;
   options.initializer.sfm.min_pnp_inliers = 6;
   options.initializer.convergence.max_data_time_s = 2.0;
   options.backend.estimator.max_solver_time_s = 0.0;
@@ -112,14 +114,20 @@ cv::Mat DecodeImage(uint8_t width, uint8_t height, uint8_t kind, uint8_t seed) {
 
 }  // namespace
 
+// libFuzzer calls this once (the replay does not): the pipeline's per-frame warnings would cost
+// more than the inputs themselves.
+extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  return 0;
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const vio::PipelineOptions options = [] {
-    vio::PipelineOptions o = SmallOptions();
-    if (!o.Validate().ok()) std::abort();  // the harness's own configuration must be valid
-    return o;
-  }();
+  static const vio::PipelineOptions options = SmallOptions();
   vio::StatusOr<vio::VioPipeline> pipeline = vio::VioPipeline::Create(options, SmallSensors());
-  if (!pipeline.ok()) std::abort();
+  if (!pipeline.ok()) {  // the harness's own configuration must be valid
+    std::fprintf(stderr, "pipeline_input_fuzz: %s\n", pipeline.status().message().c_str());
+    std::abort();
+  }
 
   ByteReader in(data, size);
   double t_imu = 0.0;
