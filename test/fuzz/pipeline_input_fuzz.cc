@@ -6,7 +6,7 @@
 // Byte stream: a sequence of records, each an opcode byte followed by its operands (missing
 // trailing bytes read as zero):
 //   op % 4 == 0, 1: IMU sample   dt(1) gyro(3) accel(3)
-//   op % 4 == 2:    image        dt(1) width(1) height(1) kind(1) seed(1)
+//   op % 4 == 2:    image        dt(1) width(1) height(1) kind(1) seed(1)  (see DecodeImage)
 //   op % 4 == 3:    Flush() then TakeOutputs()
 // Small options (tiny images, few features, short windows) keep one input in milliseconds.
 
@@ -96,19 +96,24 @@ vio::PipelineSensors SmallSensors() {
   return sensors;
 }
 
-/// An image of the decoded size and kind: 8-bit grey (the expected input) with texture from `seed`,
-/// or, for some kinds, 16-bit, 3-channel or float pixels, which the pipeline must reject.
+/// An image of the decoded size and kind: 8-bit grey (the expected input) or, for some kinds,
+/// 16-bit, 3-channel or float pixels, which the pipeline must reject. Calibrated-size images are a
+/// 48x40 window at offset (width % 48, height % 40) of a 96x80 texture drawn from `seed`, so that
+/// successive images with one seed show the texture moving and the tracker and the initializer
+/// have something to work on; other sizes (0..63 each way, odd ones included) are noise.
 cv::Mat DecodeImage(uint8_t width, uint8_t height, uint8_t kind, uint8_t seed) {
   static constexpr int kTypes[] = {CV_8UC1, CV_8UC1, CV_8UC1, CV_8UC1, CV_8UC1, CV_16UC1, CV_8UC3, CV_32FC1};
   const int type = kTypes[kind % 8];
-  // Mostly the calibrated size (48 x 40), otherwise 0..63 in each direction, odd sizes included.
   const bool calibrated = (kind & 0x80) == 0;
-  const int cols = calibrated ? 48 : width % 64;
-  const int rows = calibrated ? 40 : height % 64;
-  cv::Mat image(rows, cols, type);
-  if (image.empty()) return image;
+  const bool flat = (kind & 0x40) != 0;
   cv::RNG rng(seed);
-  rng.fill(image, cv::RNG::UNIFORM, 0, (kind & 0x40) != 0 ? 1 : 256);  // flat when 0x40
+  if (calibrated) {
+    cv::Mat texture(80, 96, type);
+    rng.fill(texture, cv::RNG::UNIFORM, 0, flat ? 1 : 256);
+    return texture(cv::Rect(width % 48, height % 40, 48, 40)).clone();
+  }
+  cv::Mat image(height % 64, width % 64, type);
+  if (!image.empty()) rng.fill(image, cv::RNG::UNIFORM, 0, flat ? 1 : 256);
   return image;
 }
 
