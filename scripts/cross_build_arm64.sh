@@ -8,7 +8,10 @@
 # development packages (their headers are not Multi-Arch: same), which would break the native build.
 # So the arm64 packages are unpacked, not installed, into a sysroot of their own (mmdebstrap
 # --variant=extract, about 1.2 GB; VIO_ARM64_SYSROOT, default /opt/vio-sysroot-arm64), and the
-# cross compiler and qemu are pointed at it. Too slow for CI (README, "ARM cross-build").
+# cross compiler and qemu are pointed at it. Too slow for CI (README, "Sanitizers, fuzzing and the
+# ARM cross-build"). Without binfmt_misc, gtest's "threadsafe" death tests fail: they re-exec the
+# aarch64 test binary, which the host cannot run by itself; and install_and_find_package builds a
+# native consumer, so it does not apply to a cross build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target="${1:-all}"
