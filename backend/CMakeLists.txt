@@ -3,5 +3,7 @@
 #   window/    the sliding-window estimator (target backend_window)
 #   msckf/     the MSCKF to come (see msckf/README.md; not built yet)
 #   pipeline/  VioPipeline and PipelineOptions (target backend_pipeline)
+#   runtime/   vio::Runtime, the pipeline on a worker thread (target vio_runtime)
 add_subdirectory(window)
 add_subdirectory(pipeline)
+add_subdirectory(runtime)

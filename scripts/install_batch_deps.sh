@@ -11,15 +11,5 @@ requirements=tools/batch/requirements.txt
 
 scripts/install_debian_packages.sh python3-venv chromium
 
-# The stamp holds the requirements the venv was made from; a changed pin rebuilds it.
-stamp=$venv/requirements.installed
-if [ -x "$venv/bin/python" ] && cmp -s "$requirements" "$stamp"; then
-  echo "install_batch_deps: $venv up to date"
-  exit 0
-fi
-rm -rf "$venv"
-python3 -m venv "$venv"
-"$venv/bin/pip" install --quiet --disable-pip-version-check --no-deps -r "$requirements"
-"$venv/bin/pip" check
-cp "$requirements" "$stamp"
+scripts/make_pinned_venv.sh "$venv" "$requirements"
 echo "install_batch_deps: $venv ready ($("$venv/bin/snakemake" --version | head -n 1) Snakemake)"

@@ -1,15 +1,19 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One executable per *_test.cc; LIBS are linked besides GTest.
+# One executable per *_test.cc; LIBS are linked besides GTest; LABELS go to every test case (e.g.
+# "threaded": the cases to run under ThreadSanitizer).
 function(vio_add_gtest src)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} vio_test_util GTest::gtest GTest::gmock GTest::gtest_main)
   vio_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
+  set(properties ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
+  if(ARG_LABELS)
+    list(APPEND properties LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 add_library(vio_test_util INTERFACE)

@@ -1,2 +1,3 @@
 add_subdirectory(window)
 add_subdirectory(pipeline)
+add_subdirectory(runtime)

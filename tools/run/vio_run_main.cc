@@ -50,6 +50,7 @@
 #include "vio/io/options_pipeline.h"
 #include "vio/io/process.h"
 #include "vio/io/trajectory.h"
+#include "vio/run/run_outputs.h"
 #include "vio/sim/output.h"
 
 DEFINE_string(dataset, "", "EuRoC ASL folder (holding mav0/ or mav0 itself)");
@@ -68,24 +69,12 @@ namespace fs = std::filesystem;
 using vio::Status;
 using vio::StatusOr;
 using Clock = std::chrono::steady_clock;
+using vio::run::FrameRow;
+using vio::run::RunRecorder;
+using vio::run::Segment;
 
 /// |td error| below which the time offset counts as converged (ms), as in the target.
 constexpr double kTdConvergedMs = 1.0;
-
-/// One frame of the run, as written to timing.csv.
-struct FrameRow {
-  vio::TimestampNs t_cam_ns = 0;
-  vio::PipelineFrameOutput output;
-};
-
-/// A stretch of tracking between two (re-)initializations; its poses share one world frame.
-struct Segment {
-  vio::io::Trajectory poses;
-  std::vector<vio::io::VelocityAndBiases> states;
-  std::vector<vio::EstimatorFrameOutput> outputs;
-};
-
-double WallSeconds(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
 /// The true calibration of camera 0 with the applied camera-stamp shift (s) taken into td.
 StatusOr<vio::sim::CameraTruth> ReadTruth(const vio::io::EurocDataset& dataset, const std::string& root,
@@ -97,146 +86,6 @@ StatusOr<vio::sim::CameraTruth> ReadTruth(const vio::io::EurocDataset& dataset, 
 
 vio::io::Json Vector(const Eigen::Vector3d& v) { return vio::io::Json::Array({v.x(), v.y(), v.z()}); }
 vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) { return vio::io::Json::Array({q.x(), q.y(), q.z(), q.w()}); }
-
-Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments, vio::TimestampNs origin_ns) {
-  std::ofstream out(path);
-  if (!out) return Status::Error(path + ": cannot open for writing");
-  out << "#t[s],segment,td_ms,qx,qy,qz,qw,px,py,pz\n";
-  out.precision(10);
-  for (size_t s = 0; s < segments.size(); ++s) {
-    for (const vio::EstimatorFrameOutput& e : segments[s].outputs) {
-      const Eigen::Quaterniond& q = e.T_b_c.q();
-      const Eigen::Vector3d& p = e.T_b_c.p();
-      out << vio::io::FormatNsAsSeconds(origin_ns + vio::SecondsToNs(e.t_imu)) << ',' << s << ',' << e.td * 1e3 << ','
-          << q.x() << ',' << q.y() << ',' << q.z() << ',' << q.w() << ',' << p.x() << ',' << p.y() << ',' << p.z()
-          << '\n';
-    }
-  }
-  if (!out) return Status::Error(path + ": write failed");
-  return Status::Ok();
-}
-
-Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows) {
-  std::ofstream out(path);
-  if (!out) return Status::Error(path + ": cannot open for writing");
-  out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms\n";
-  for (const FrameRow& r : rows) {
-    const vio::PipelineFrameOutput& o = r.output;
-    const bool solved = o.stage == vio::PipelineStage::kTracking && o.estimate;
-    out << r.t_cam_ns << ',' << vio::ToString(o.stage) << ',' << o.num_features << ',' << o.times.frontend_ms << ','
-        << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << (solved ? o.estimate->solve_ms : 0.0) << ','
-        << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << '\n';
-  }
-  if (!out) return Status::Error(path + ": write failed");
-  return Status::Ok();
-}
-
-/// Collects the pipeline's outputs into rows and tracking segments, and logs progress.
-class RunRecorder {
- public:
-  RunRecorder(vio::TimestampNs origin_ns, Clock::time_point start) : origin_ns_(origin_ns), start_(start) {}
-
-  void Add(const vio::PipelineFrameOutput& o) {
-    rows_.push_back({origin_ns_ + vio::SecondsToNs(o.t_cam), o});
-    if (!first_t_) first_t_ = o.t_cam;
-    last_t_ = o.t_cam;
-    if (o.stage == vio::PipelineStage::kInitializing && o.init_status != vio::InitStatus::kSucceeded) {
-      // A sequence that ends at rest would otherwise hide why the moving part did not initialize.
-      const bool still = o.init_status == vio::InitStatus::kStaticWaitingForMotion;
-      if (!still || last_init_message_.empty()) {
-        last_init_reason_ = vio::ToString(o.init_reason);
-        last_init_message_ = o.message;
-      }
-      ++init_reason_frames_[still ? "static_waiting_for_motion" : vio::ToString(o.init_reason)];
-    }
-    if (o.estimate) AddEstimate(o);
-    if (o.stage == vio::PipelineStage::kReset) in_segment_ = false;
-    ++frames_since_progress_;
-    if (o.t_cam >= next_progress_t_) LogProgress(o);
-    while (o.t_cam - *first_t_ >= 60.0 * (peak_rss_mb_by_minute_.size() + 1)) {
-      peak_rss_mb_by_minute_.push_back(vio::io::PeakRssMb());
-    }
-  }
-
-  const std::vector<FrameRow>& rows() const { return rows_; }
-  const std::vector<Segment>& segments() const { return segments_; }
-  std::optional<double> first_t() const { return first_t_; }
-  double last_t() const { return last_t_; }
-  std::optional<double> init_t_cam() const { return init_t_cam_; }
-  std::optional<double> init_wall_s() const { return init_wall_s_; }
-  const std::string& last_init_reason() const { return last_init_reason_; }
-  const std::string& last_init_message() const { return last_init_message_; }
-  /// Peak RSS (MiB) when each whole minute of camera data had been processed.
-  const std::vector<double>& peak_rss_mb_by_minute() const { return peak_rss_mb_by_minute_; }
-  /// Frames spent initializing, by the initializer's reason after each ("none": no attempt failed).
-  const std::map<std::string, int>& init_reason_frames() const { return init_reason_frames_; }
-
- private:
-  void AddEstimate(const vio::PipelineFrameOutput& o) {
-    const vio::EstimatorFrameOutput& e = *o.estimate;
-    if (!in_segment_) {
-      segments_.emplace_back();
-      in_segment_ = true;
-      if (!init_t_cam_) {
-        init_t_cam_ = o.t_cam;
-        init_wall_s_ = WallSeconds(start_);
-      }
-    }
-    Segment& segment = segments_.back();
-    const vio::TimestampNs t_ns = origin_ns_ + vio::SecondsToNs(e.t_imu);
-    // The state time moves with the td estimate; a jump back past the previous state would break
-    // the trajectory's order, so such a (rare) pose is reported and left out.
-    if (!segment.poses.empty() && t_ns <= segment.poses.back().t_ns) {
-      LOG(WARNING) << "state at t_imu = " << vio::io::FormatNsAsSeconds(t_ns)
-                   << " s is not after the previous one; left out of the trajectory";
-      return;
-    }
-    segment.poses.push_back({t_ns, e.T_w_b});
-    segment.states.push_back({e.v_w_b, e.bg, e.ba});
-    segment.outputs.push_back(e);
-  }
-
-  void LogProgress(const vio::PipelineFrameOutput& o) {
-    const double wall = WallSeconds(start_);
-    const double fps = frames_since_progress_ / std::max(1e-9, wall - last_progress_wall_);
-    const double data_s = o.t_cam - *first_t_;
-    std::string state = vio::ToString(o.stage);
-    if (o.stage == vio::PipelineStage::kInitializing) state += " (" + vio::ToString(o.init_status) + ")";
-    const double rss = vio::io::PeakRssMb();
-    char line[320];
-    if (o.estimate) {
-      std::snprintf(line, sizeof(line),
-                    "t = %7.2f s  %-12s td = %7.2f ms  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB",
-                    data_s, state.c_str(), o.estimate->td * 1e3, o.num_features, fps, data_s / std::max(1e-9, wall),
-                    rss);
-    } else {
-      std::snprintf(line, sizeof(line),
-                    "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB", data_s,
-                    state.c_str(), o.message.c_str(), o.num_features, fps, data_s / std::max(1e-9, wall), rss);
-    }
-    LOG(INFO) << line;
-    next_progress_t_ = o.t_cam + FLAGS_progress_every_s;
-    frames_since_progress_ = 0;
-    last_progress_wall_ = wall;
-  }
-
-  vio::TimestampNs origin_ns_;
-  Clock::time_point start_;
-  std::vector<FrameRow> rows_;
-  std::vector<Segment> segments_;
-  bool in_segment_ = false;
-  std::optional<double> first_t_;
-  double last_t_ = 0.0;
-  std::optional<double> init_t_cam_;
-  std::optional<double> init_wall_s_;
-  std::string last_init_reason_ = "none";
-  std::string last_init_message_;
-  std::map<std::string, int> init_reason_frames_;
-  std::vector<double> peak_rss_mb_by_minute_;
-  double next_progress_t_ = -1e300;
-  int frames_since_progress_ = 0;
-  double last_progress_wall_ = 0.0;
-};
 
 /// The pipeline as the dataset player's consumer; its outputs go to the recorder as they come.
 class PipelineConsumer : public vio::io::PlaybackConsumer {
@@ -378,30 +227,18 @@ Status Run() {
   const vio::TimestampNs origin_ns = player->origin_ns();
 
   const Clock::time_point start = Clock::now();
-  RunRecorder recorder(origin_ns, start);
+  RunRecorder recorder(origin_ns, start, FLAGS_progress_every_s);
   PipelineConsumer consumer(&*pipeline, &recorder);
   const StatusOr<vio::io::PlaybackStats> played = player->Play(&consumer);
   if (!played.ok()) return played.status();
   pipeline->Flush();
   consumer.AfterMeasurement();
-  const double wall_s = WallSeconds(start);
+  const double wall_s = vio::run::WallSecondsSince(start);
 
   // Files.
+  if (Status s = vio::run::WriteRunFiles(FLAGS_out, recorder, origin_ns); !s.ok()) return s;
   const std::vector<Segment>& segments = recorder.segments();
-  vio::io::Trajectory trajectory;
-  std::vector<vio::io::VelocityAndBiases> states;
-  for (const Segment& s : segments) {
-    for (size_t i = 0; i < s.poses.size(); ++i) {
-      if (!trajectory.empty() && s.poses[i].t_ns <= trajectory.back().t_ns) continue;
-      trajectory.push_back(s.poses[i]);
-      states.push_back(s.states[i]);
-    }
-  }
   const fs::path out_dir(FLAGS_out);
-  if (Status s = vio::io::WriteTum((out_dir / "trajectory.tum").string(), trajectory); !s.ok()) return s;
-  if (Status s = vio::io::WriteEurocCsv((out_dir / "trajectory.csv").string(), trajectory, states); !s.ok()) return s;
-  if (Status s = WriteCalibrationCsv((out_dir / "calibration.csv").string(), segments, origin_ns); !s.ok()) return s;
-  if (Status s = WriteTimingCsv((out_dir / "timing.csv").string(), recorder.rows()); !s.ok()) return s;
 
   // Summary.
   const vio::PipelineStats& stats = pipeline->stats();

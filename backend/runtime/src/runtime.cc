@@ -1,0 +1,411 @@
+#include "vio/backend/runtime.h"
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "vio/core/stats.h"
+
+namespace vio {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Two stamps closer than this are the same frame (s), as in the pipeline.
+constexpr double kSameStampTolerance = 1e-6;
+
+double MsBetween(Clock::time_point from, Clock::time_point to) {
+  return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
+/// The newest `capacity` latency samples and the count of all.
+class LatencyWindow {
+ public:
+  explicit LatencyWindow(int capacity) : capacity_(static_cast<size_t>(capacity)) { values_.reserve(capacity_); }
+
+  void Add(double ms) {
+    if (values_.size() < capacity_) {
+      values_.push_back(ms);
+    } else {
+      values_[next_] = ms;
+      next_ = (next_ + 1) % capacity_;
+    }
+    ++count_;
+  }
+
+  LatencySummary Summary() const {
+    LatencySummary s;
+    s.count = count_;
+    if (!values_.empty()) {
+      s.median_ms = Percentile(values_, 0.5);
+      s.p99_ms = Percentile(values_, 0.99);
+    }
+    return s;
+  }
+
+ private:
+  size_t capacity_;
+  std::vector<double> values_;
+  size_t next_ = 0;
+  int64_t count_ = 0;
+};
+
+/// A measurement waiting for the worker, with its place in the push order and its arrival time.
+struct QueuedImu {
+  uint64_t seq = 0;
+  Clock::time_point arrival;
+  ImuSample sample;
+};
+struct QueuedFrame {
+  uint64_t seq = 0;
+  Clock::time_point arrival;
+  double t = 0.0;
+  cv::Mat image;  ///< Empty for a tracked frame.
+  std::optional<TrackedFrame> tracked;
+};
+
+}  // namespace
+
+Status RuntimeOptions::Validate() const {
+  if (max_queued_images < 1) return Status::Error("runtime.max_queued_images must be >= 1");
+  if (max_queued_imu < 1) return Status::Error("runtime.max_queued_imu must be >= 1");
+  if (latency_window < 1) return Status::Error("runtime.latency_window must be >= 1");
+  return Status::Ok();
+}
+
+std::string ToString(RuntimeStage stage) {
+  switch (stage) {
+    case RuntimeStage::kInitializing: return "initializing";
+    case RuntimeStage::kTracking: return "tracking";
+    case RuntimeStage::kReset: return "reset";
+    case RuntimeStage::kLost: return "lost";
+  }
+  return "unknown";
+}
+
+struct Runtime::Impl {
+  Impl(VioPipeline pipeline_in, const RuntimeOptions& options_in)
+      : options(options_in),
+        pipeline(std::move(pipeline_in)),
+        image_latency(options_in.latency_window),
+        imu_latency(options_in.latency_window) {}
+
+  Status Push(QueuedFrame frame);
+  /// The worker: measurements in push order until stopped and drained, then the flush.
+  void Run();
+  /// The next measurement in push order; false when stopping with nothing left.
+  bool Next(std::optional<QueuedImu>* imu, std::optional<QueuedFrame>* frame);
+  void ProcessImu(const QueuedImu& item);
+  void ProcessFrame(QueuedFrame item);
+  /// Hands the pipeline's new outputs to the callbacks and updates the health.
+  void Deliver();
+  /// Applies one output to the health; true when the stage or the failure changed.
+  bool UpdateHealth(const PipelineFrameOutput& o, Clock::time_point now);
+  RuntimeHealth Health() const;
+
+  const RuntimeOptions options;
+  RuntimeCallbacks callbacks;
+
+  // The queues and what the pushing side counts, under queue_mutex.
+  mutable std::mutex queue_mutex;
+  std::condition_variable queue_cv;
+  std::deque<QueuedImu> imu_queue;
+  std::deque<QueuedFrame> frame_queue;
+  uint64_t next_seq = 0;
+  bool started = false;
+  bool stop_requested = false;
+  int64_t imu_pushed = 0;
+  int64_t imu_refused_queue_full = 0;
+  int64_t images_pushed = 0;
+  int64_t images_dropped_queue_full = 0;
+
+  // Only the worker touches the pipeline and the arrivals.
+  VioPipeline pipeline;
+  std::deque<std::pair<double, Clock::time_point>> frame_arrivals;
+
+  // What health() reports from the worker's side, under state_mutex.
+  mutable std::mutex state_mutex;
+  RuntimeStage stage = RuntimeStage::kInitializing;
+  bool ever_tracked = false;
+  std::optional<Clock::time_point> last_good_wall;
+  std::optional<double> last_good_t_imu;
+  std::optional<double> newest_imu_t;
+  std::string last_failure;
+  RuntimeCounters worker_counters;  // the worker's fields only
+  LatencyWindow image_latency;
+  LatencyWindow imu_latency;
+  PipelineStats pipeline_stats;
+
+  std::thread worker;
+  std::once_flag stop_once;
+};
+
+Status Runtime::Impl::Push(QueuedFrame frame) {
+  std::lock_guard<std::mutex> lock(queue_mutex);
+  if (stop_requested) return Status::Error("runtime: stopped; frame refused", StatusCode::kUnavailable);
+  frame.seq = next_seq++;
+  frame_queue.push_back(std::move(frame));
+  ++images_pushed;
+  if (static_cast<int>(frame_queue.size()) > options.max_queued_images) {
+    frame_queue.pop_front();
+    ++images_dropped_queue_full;
+  }
+  queue_cv.notify_one();
+  return Status::Ok();
+}
+
+bool Runtime::Impl::Next(std::optional<QueuedImu>* imu, std::optional<QueuedFrame>* frame) {
+  std::unique_lock<std::mutex> lock(queue_mutex);
+  for (;;) {
+    queue_cv.wait(lock, [&] { return stop_requested || !imu_queue.empty() || !frame_queue.empty(); });
+    if (imu_queue.empty() && frame_queue.empty()) return false;
+    const bool imu_first =
+        !imu_queue.empty() && (frame_queue.empty() || imu_queue.front().seq < frame_queue.front().seq);
+    if (imu_first) {
+      *imu = std::move(imu_queue.front());
+      imu_queue.pop_front();
+      return true;
+    }
+    QueuedFrame next = std::move(frame_queue.front());
+    frame_queue.pop_front();
+    // Real time: a newer frame waits, so this one would only add latency. Not while stopping,
+    // where everything accepted is processed.
+    if (options.realtime && !stop_requested && !frame_queue.empty()) {
+      lock.unlock();
+      {
+        std::lock_guard<std::mutex> state_lock(state_mutex);
+        ++worker_counters.images_dropped_realtime;
+      }
+      lock.lock();
+      continue;
+    }
+    *frame = std::move(next);
+    return true;
+  }
+}
+
+void Runtime::Impl::Run() {
+  for (;;) {
+    std::optional<QueuedImu> imu;
+    std::optional<QueuedFrame> frame;
+    if (!Next(&imu, &frame)) break;
+    if (imu) ProcessImu(*imu);
+    if (frame) ProcessFrame(std::move(*frame));
+  }
+  pipeline.Flush();
+  Deliver();
+}
+
+void Runtime::Impl::ProcessImu(const QueuedImu& item) {
+  const Status status = pipeline.AddImu(item.sample);
+  std::optional<PropagatedState> propagated;
+  if (pipeline.tracking() && pipeline.propagated() && pipeline.propagated()->t_imu == item.sample.t) {
+    propagated = pipeline.propagated();
+  }
+  {
+    std::lock_guard<std::mutex> lock(state_mutex);
+    if (!status.ok()) {
+      ++worker_counters.imu_refused_by_pipeline;
+    } else {
+      newest_imu_t = item.sample.t;
+    }
+  }
+  // The frames this sample released first: the state below was propagated from the newest of them.
+  Deliver();
+  if (propagated) {
+    if (callbacks.on_propagated) callbacks.on_propagated(*propagated);
+    const double ms = MsBetween(item.arrival, Clock::now());
+    std::lock_guard<std::mutex> lock(state_mutex);
+    ++worker_counters.propagated_out;
+    imu_latency.Add(ms);
+  }
+}
+
+void Runtime::Impl::ProcessFrame(QueuedFrame item) {
+  const Status status = item.tracked ? pipeline.AddTrackedFrame(*item.tracked) : pipeline.AddImage(item.t, item.image);
+  if (status.ok()) {
+    frame_arrivals.emplace_back(item.t, item.arrival);
+  } else {
+    std::lock_guard<std::mutex> lock(state_mutex);
+    ++worker_counters.images_refused_by_pipeline;
+    last_failure = "frame refused: " + status.message();
+  }
+  Deliver();
+}
+
+bool Runtime::Impl::UpdateHealth(const PipelineFrameOutput& o, Clock::time_point now) {
+  const RuntimeStage old_stage = stage;
+  const std::string old_failure = last_failure;
+  ++worker_counters.frames_out;
+  switch (o.stage) {
+    case PipelineStage::kTracking:
+    case PipelineStage::kInitializing:
+      if (o.estimate) {
+        stage = RuntimeStage::kTracking;
+        ever_tracked = true;
+        last_good_wall = now;
+        last_good_t_imu = o.estimate->t_imu;
+      } else {
+        stage = ever_tracked ? RuntimeStage::kLost : RuntimeStage::kInitializing;
+      }
+      break;
+    case PipelineStage::kReset:
+      stage = RuntimeStage::kReset;
+      ++worker_counters.resets;
+      last_failure = "estimator failed (" + ToString(o.estimator_failure) + "): " + o.message;
+      break;
+    case PipelineStage::kRejected: last_failure = "frame rejected: " + o.message; break;
+  }
+  // The arrival of this frame: older ones gave no output (refused before the queue).
+  while (!frame_arrivals.empty() && frame_arrivals.front().first < o.t_cam - kSameStampTolerance) {
+    frame_arrivals.pop_front();
+  }
+  if (!frame_arrivals.empty() && std::abs(frame_arrivals.front().first - o.t_cam) <= kSameStampTolerance) {
+    if (o.estimate) image_latency.Add(MsBetween(frame_arrivals.front().second, now));
+    frame_arrivals.pop_front();
+  }
+  return stage != old_stage || last_failure != old_failure;
+}
+
+void Runtime::Impl::Deliver() {
+  std::vector<PipelineFrameOutput> outputs = pipeline.TakeOutputs();
+  {
+    std::lock_guard<std::mutex> lock(state_mutex);
+    pipeline_stats = pipeline.stats();
+  }
+  for (const PipelineFrameOutput& o : outputs) {
+    // The frame is out when its callback is called: the latency ends here.
+    const Clock::time_point now = Clock::now();
+    bool changed = false;
+    {
+      std::lock_guard<std::mutex> lock(state_mutex);
+      changed = UpdateHealth(o, now);
+    }
+    if (callbacks.on_frame) callbacks.on_frame(o);
+    if (changed && callbacks.on_health) callbacks.on_health(Health());
+  }
+}
+
+RuntimeHealth Runtime::Impl::Health() const {
+  RuntimeHealth h;
+  {
+    std::lock_guard<std::mutex> lock(state_mutex);
+    h.stage = stage;
+    if (last_good_wall) {
+      h.seconds_since_good_estimate = std::chrono::duration<double>(Clock::now() - *last_good_wall).count();
+    }
+    h.last_good_t_imu = last_good_t_imu;
+    h.newest_imu_t = newest_imu_t;
+    h.last_failure = last_failure;
+    h.counters = worker_counters;
+    h.image_to_pose = image_latency.Summary();
+    h.imu_to_propagated = imu_latency.Summary();
+  }
+  std::lock_guard<std::mutex> lock(queue_mutex);
+  h.image_queue_depth = static_cast<int>(frame_queue.size());
+  h.imu_queue_depth = static_cast<int>(imu_queue.size());
+  h.counters.imu_pushed = imu_pushed;
+  h.counters.imu_refused_queue_full = imu_refused_queue_full;
+  h.counters.images_pushed = images_pushed;
+  h.counters.images_dropped_queue_full = images_dropped_queue_full;
+  return h;
+}
+
+StatusOr<std::unique_ptr<Runtime>> Runtime::Create(const PipelineOptions& pipeline_options,
+                                                   const PipelineSensors& sensors, const RuntimeOptions& options) {
+  if (Status s = options.Validate(); !s.ok()) return s;
+  StatusOr<VioPipeline> pipeline = VioPipeline::Create(pipeline_options, sensors);
+  if (!pipeline.ok()) return pipeline.status();
+  return std::unique_ptr<Runtime>(new Runtime(std::make_unique<Impl>(std::move(pipeline).value(), options)));
+}
+
+Runtime::Runtime(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Runtime::~Runtime() { Stop(); }
+
+Status Runtime::SetCallbacks(RuntimeCallbacks callbacks) {
+  std::lock_guard<std::mutex> lock(impl_->queue_mutex);
+  if (impl_->started || impl_->stop_requested) {
+    return Status::Error("runtime: SetCallbacks() only before Start()", StatusCode::kUnavailable);
+  }
+  impl_->callbacks = std::move(callbacks);
+  return Status::Ok();
+}
+
+Status Runtime::Start() {
+  std::lock_guard<std::mutex> lock(impl_->queue_mutex);
+  if (impl_->started) return Status::Error("runtime: already started", StatusCode::kUnavailable);
+  if (impl_->stop_requested) return Status::Error("runtime: stopped; create a new one", StatusCode::kUnavailable);
+  impl_->started = true;
+  impl_->worker = std::thread([impl = impl_.get()] { impl->Run(); });
+  return Status::Ok();
+}
+
+void Runtime::Stop() {
+  std::call_once(impl_->stop_once, [this] {
+    bool started = false;
+    {
+      std::lock_guard<std::mutex> lock(impl_->queue_mutex);
+      impl_->stop_requested = true;
+      started = impl_->started;
+    }
+    impl_->queue_cv.notify_all();
+    if (started) {
+      impl_->worker.join();
+    } else {
+      impl_->Run();  // nothing else touches the pipeline: drain on this thread
+    }
+  });
+}
+
+Status Runtime::PushImu(const ImuSample& sample) {
+  Impl& p = *impl_;
+  const Clock::time_point arrival = Clock::now();
+  std::lock_guard<std::mutex> lock(p.queue_mutex);
+  if (p.stop_requested) return Status::Error("runtime: stopped; IMU sample refused", StatusCode::kUnavailable);
+  if (static_cast<int>(p.imu_queue.size()) >= p.options.max_queued_imu) {
+    ++p.imu_refused_queue_full;
+    return Status::Error("runtime: IMU queue full (" + std::to_string(p.options.max_queued_imu) +
+                             " samples): sample refused; the worker is behind",
+                         StatusCode::kUnavailable);
+  }
+  p.imu_queue.push_back({p.next_seq++, arrival, sample});
+  ++p.imu_pushed;
+  p.queue_cv.notify_one();
+  return Status::Ok();
+}
+
+Status Runtime::PushImage(double t_cam, const cv::Mat& image) {
+  QueuedFrame frame;
+  frame.arrival = Clock::now();
+  frame.t = t_cam;
+  frame.image = image.clone();  // on the caller's thread, outside the lock
+  return impl_->Push(std::move(frame));
+}
+
+Status Runtime::PushTrackedFrame(const TrackedFrame& frame) {
+  QueuedFrame queued;
+  queued.arrival = Clock::now();
+  queued.t = frame.t;
+  queued.tracked = frame;
+  return impl_->Push(std::move(queued));
+}
+
+RuntimeHealth Runtime::health() const { return impl_->Health(); }
+
+int Runtime::queued_images() const {
+  std::lock_guard<std::mutex> lock(impl_->queue_mutex);
+  return static_cast<int>(impl_->frame_queue.size());
+}
+
+PipelineStats Runtime::pipeline_stats() const {
+  std::lock_guard<std::mutex> lock(impl_->state_mutex);
+  return impl_->pipeline_stats;
+}
+
+}  // namespace vio

@@ -1,0 +1,69 @@
+#include "vio/run/run_outputs.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "vio/io/euroc.h"
+
+namespace vio::run {
+namespace {
+
+namespace fs = std::filesystem;
+
+Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments, vio::TimestampNs origin_ns) {
+  std::ofstream out(path);
+  if (!out) return Status::Error(path + ": cannot open for writing");
+  out << "#t[s],segment,td_ms,qx,qy,qz,qw,px,py,pz\n";
+  out.precision(10);
+  for (size_t s = 0; s < segments.size(); ++s) {
+    for (const vio::EstimatorFrameOutput& e : segments[s].outputs) {
+      const Eigen::Quaterniond& q = e.T_b_c.q();
+      const Eigen::Vector3d& p = e.T_b_c.p();
+      out << vio::io::FormatNsAsSeconds(origin_ns + vio::SecondsToNs(e.t_imu)) << ',' << s << ',' << e.td * 1e3 << ','
+          << q.x() << ',' << q.y() << ',' << q.z() << ',' << q.w() << ',' << p.x() << ',' << p.y() << ',' << p.z()
+          << '\n';
+    }
+  }
+  if (!out) return Status::Error(path + ": write failed");
+  return Status::Ok();
+}
+
+Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows) {
+  std::ofstream out(path);
+  if (!out) return Status::Error(path + ": cannot open for writing");
+  out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms\n";
+  for (const FrameRow& r : rows) {
+    const vio::PipelineFrameOutput& o = r.output;
+    const bool solved = o.stage == vio::PipelineStage::kTracking && o.estimate;
+    out << r.t_cam_ns << ',' << vio::ToString(o.stage) << ',' << o.num_features << ',' << o.times.frontend_ms << ','
+        << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << (solved ? o.estimate->solve_ms : 0.0) << ','
+        << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << '\n';
+  }
+  if (!out) return Status::Error(path + ": write failed");
+  return Status::Ok();
+}
+
+}  // namespace
+
+double WallSecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder, TimestampNs origin_ns) {
+  const std::vector<Segment>& segments = recorder.segments();
+  vio::io::Trajectory trajectory;
+  std::vector<vio::io::VelocityAndBiases> states;
+  for (const Segment& s : segments) {
+    for (size_t i = 0; i < s.poses.size(); ++i) {
+      if (!trajectory.empty() && s.poses[i].t_ns <= trajectory.back().t_ns) continue;
+      trajectory.push_back(s.poses[i]);
+      states.push_back(s.states[i]);
+    }
+  }
+  const fs::path out(out_dir);
+  if (Status s = vio::io::WriteTum((out / "trajectory.tum").string(), trajectory); !s.ok()) return s;
+  if (Status s = vio::io::WriteEurocCsv((out / "trajectory.csv").string(), trajectory, states); !s.ok()) return s;
+  if (Status s = WriteCalibrationCsv((out / "calibration.csv").string(), segments, origin_ns); !s.ok()) return s;
+  if (Status s = WriteTimingCsv((out / "timing.csv").string(), recorder.rows()); !s.ok()) return s;
+  return Status::Ok();
+}
+
+}  // namespace vio::run
