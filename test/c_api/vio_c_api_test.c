@@ -167,6 +167,7 @@ static void test_run(const char* options_yaml_path, const char* camera_yaml) {
   CHECK(health.imu_pushed == frames * imu_per_frame);
   CHECK(health.images_dropped_queue_full == 0);
   CHECK(health.has_pose_covariance == 0);
+  CHECK(health.worker_cpu_s > 0.0);
   CHECK(health.seconds_since_good_estimate < 0.0);
   vio_destroy(vio);
   free(pixels);

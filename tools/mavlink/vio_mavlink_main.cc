@@ -291,11 +291,12 @@ Status Run() {
 
   std::printf(
       "sent %lld ODOMETRY messages to %s (%lld failed), %d reset(s); image -> pose %.2f ms median, %.2f ms p99; "
-      "IMU -> state %.3f ms median, %.3f ms p99; %lld images dropped (real time), peak RSS %.0f MiB\n",
+      "IMU -> state %.3f ms median, %.3f ms p99; %lld images dropped (real time); worker CPU %.2f s in %.2f s; "
+      "peak RSS %.0f MiB\n",
       static_cast<long long>(sink.sent()), FLAGS_udp.c_str(), static_cast<long long>(sink.send_failed()), sink.resets(),
       health.image_to_pose.median_ms, health.image_to_pose.p99_ms, health.imu_to_propagated.median_ms,
       health.imu_to_propagated.p99_ms, static_cast<long long>(health.counters.images_dropped_realtime),
-      vio::io::PeakRssMb());
+      health.worker_cpu_s, wall_s, vio::io::PeakRssMb());
   if (FLAGS_out.empty()) return Status::Ok();
 
   if (Status s = vio::run::WriteRunFiles(FLAGS_out, recorder, origin_ns); !s.ok()) return s;
@@ -316,6 +317,7 @@ Status Run() {
       .Set("image_to_pose", Latency(health.image_to_pose))
       .Set("imu_to_propagated", Latency(health.imu_to_propagated))
       .Set("counters", CountersJson(health.counters))
+      .Set("worker_cpu_s", health.worker_cpu_s)
       .Set("peak_rss_mb", vio::io::PeakRssMb());
   return vio::io::WriteJsonFile((fs::path(FLAGS_out) / "mavlink.json").string(), summary);
 }

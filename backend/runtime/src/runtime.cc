@@ -1,5 +1,7 @@
 #include "vio/backend/runtime.h"
 
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -21,6 +23,13 @@ constexpr double kSameStampTolerance = 1e-6;
 
 double MsBetween(Clock::time_point from, Clock::time_point to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
+}
+
+/// Processor time of the calling thread (s), POSIX.
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 /// The newest `capacity` latency samples and the count of all.
@@ -140,6 +149,8 @@ struct Runtime::Impl {
   LatencyWindow image_latency;
   LatencyWindow imu_latency;
   PipelineStats pipeline_stats;
+  double worker_cpu_s = 0.0;
+  double worker_cpu_start_s = 0.0;  // the worker's own
 
   std::thread worker;
   std::once_flag stop_once;
@@ -190,6 +201,7 @@ bool Runtime::Impl::Next(std::optional<QueuedImu>* imu, std::optional<QueuedFram
 }
 
 void Runtime::Impl::Run() {
+  worker_cpu_start_s = ThreadCpuSeconds();
   for (;;) {
     std::optional<QueuedImu> imu;
     std::optional<QueuedFrame> frame;
@@ -274,9 +286,11 @@ bool Runtime::Impl::UpdateHealth(const PipelineFrameOutput& o, Clock::time_point
 
 void Runtime::Impl::Deliver() {
   std::vector<PipelineFrameOutput> outputs = pipeline.TakeOutputs();
+  const double cpu_s = ThreadCpuSeconds() - worker_cpu_start_s;
   {
     std::lock_guard<std::mutex> lock(state_mutex);
     pipeline_stats = pipeline.stats();
+    worker_cpu_s = cpu_s;
   }
   for (const PipelineFrameOutput& o : outputs) {
     // The frame is out when its callback is called: the latency ends here.
@@ -305,6 +319,7 @@ RuntimeHealth Runtime::Impl::Health() const {
     h.counters = worker_counters;
     h.image_to_pose = image_latency.Summary();
     h.imu_to_propagated = imu_latency.Summary();
+    h.worker_cpu_s = worker_cpu_s;
   }
   std::lock_guard<std::mutex> lock(queue_mutex);
   h.image_queue_depth = static_cast<int>(frame_queue.size());

@@ -206,6 +206,7 @@ TEST_F(RuntimeTest, SameOutputsAsThePipelineWhenNothingIsDropped) {
   EXPECT_EQ(h.image_to_pose.count, TrackedCount(*reference_) + 1);  // the hand-over frame has an estimate too
   EXPECT_EQ(h.imu_to_propagated.count, h.counters.propagated_out);
   EXPECT_LE(h.image_to_pose.median_ms, h.image_to_pose.p99_ms);
+  EXPECT_GT(h.worker_cpu_s, 0.0);
   EXPECT_EQ(runtime->pipeline_stats().frames_received, static_cast<int>(reference_->frames.size()));
 }
 

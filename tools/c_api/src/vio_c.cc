@@ -116,6 +116,7 @@ vio_health ToC(const vio::RuntimeHealth& h) {
   c.image_to_pose_p99_ms = h.image_to_pose.p99_ms;
   c.imu_to_propagated_median_ms = h.imu_to_propagated.median_ms;
   c.imu_to_propagated_p99_ms = h.imu_to_propagated.p99_ms;
+  c.worker_cpu_s = h.worker_cpu_s;
   if (h.pose_covariance) {
     c.has_pose_covariance = 1;
     Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>>(c.pose_covariance) = *h.pose_covariance;

@@ -104,6 +104,9 @@ struct RuntimeHealth {
   LatencySummary image_to_pose;
   /// IMU sample pushed -> its propagated state delivered.
   LatencySummary imu_to_propagated;
+  /// Processor time of the worker thread so far (s): what the runtime costs, whatever else loads
+  /// the machine (the latencies above are wall-clock).
+  double worker_cpu_s = 0.0;
 };
 
 /// Called on the worker thread; any may be empty.

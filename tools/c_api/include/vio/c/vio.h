@@ -109,6 +109,7 @@ typedef struct vio_health {
   double image_to_pose_p99_ms;
   double imu_to_propagated_median_ms;
   double imu_to_propagated_p99_ms;
+  double worker_cpu_s;        /* processor time of the worker thread so far */
   int has_pose_covariance;    /* 0: the estimator gives none */
   double pose_covariance[36]; /* row-major 6x6, [dtheta, dp] */
   char last_failure[256];     /* truncated, NUL-terminated */
