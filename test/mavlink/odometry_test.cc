@@ -74,12 +74,12 @@ TEST(OdometryFramesTest, RolledRightIsPositiveRoll) {
 }
 
 TEST(OdometryFramesTest, CovarianceIsReorderedAndRotated) {
-  // Ours: [dtheta, dp] in w. Theirs: [x(N), y(E), z(D), roll, pitch, yaw].
+  // Ours: [dtheta in b, dp in w]. Theirs: [x(N), y(E), z(D), roll, pitch, yaw] (rotation in FRD).
   Eigen::Matrix<double, 6, 6> ours = Eigen::Matrix<double, 6, 6>::Zero();
   ours.diagonal() << 1, 2, 3, 10, 20, 30;
   const Eigen::Matrix<double, 6, 6> ned = CovarianceToNed(ours);
   Eigen::Matrix<double, 6, 1> expected;
-  expected << 20, 10, 30, 2, 1, 3;
+  expected << 20, 10, 30, 1, 2, 3;
   EXPECT_TRUE(ned.diagonal().isApprox(expected, 1e-12)) << ned.diagonal().transpose();
 }
 

@@ -120,6 +120,7 @@ class OdometrySink {
       quality_ = -1;
     } else if (o.estimate) {
       quality_ = static_cast<int8_t>(std::clamp(100 * o.num_features / std::max(1, max_features_), 1, 100));
+      pose_covariance_ = o.estimate->pose_covariance;
     }
   }
 
@@ -133,6 +134,7 @@ class OdometrySink {
     message.odometry = vio::mavlink::ToNed(T_w_b, p.state.v_w_b);
     message.reset_counter = static_cast<uint8_t>(resets_);
     message.quality = quality_;
+    if (pose_covariance_) message.pose_covariance = vio::mavlink::CovarianceToNed(*pose_covariance_);
     if (udp_->Send(encoder_.Encode(message))) {
       ++sent_;
     } else {
@@ -153,6 +155,7 @@ class OdometrySink {
   vio::mavlink::OdometryEncoder encoder_;
   int resets_ = 0;
   int8_t quality_ = 0;
+  std::optional<vio::PoseCovariance> pose_covariance_;  // the newest estimate's
   std::optional<double> last_sent_t_;
   int64_t sent_ = 0;
   int64_t send_failed_ = 0;
@@ -299,7 +302,9 @@ Status Run() {
       health.worker_cpu_s, wall_s, vio::io::PeakRssMb());
   if (FLAGS_out.empty()) return Status::Ok();
 
-  if (Status s = vio::run::WriteRunFiles(FLAGS_out, recorder, origin_ns); !s.ok()) return s;
+  if (Status s = vio::run::WriteRunFiles(FLAGS_out, recorder, {sensors.cameras[0].name}, origin_ns); !s.ok()) {
+    return s;
+  }
   if (Status s = vio::io::WriteTum((fs::path(FLAGS_out) / "propagated.tum").string(), sink.sent_poses()); !s.ok())
     return s;
   vio::io::Json summary = vio::io::Json::Object();

@@ -144,6 +144,7 @@ struct Runtime::Impl {
   std::optional<Clock::time_point> last_good_wall;
   std::optional<double> last_good_t_imu;
   std::optional<double> newest_imu_t;
+  std::optional<PoseCovariance> pose_covariance;
   std::string last_failure;
   RuntimeCounters worker_counters;  // the worker's fields only
   LatencyWindow image_latency;
@@ -262,12 +263,15 @@ bool Runtime::Impl::UpdateHealth(const PipelineFrameOutput& o, Clock::time_point
         ever_tracked = true;
         last_good_wall = now;
         last_good_t_imu = o.estimate->t_imu;
+        pose_covariance = o.estimate->pose_covariance;
       } else {
+        pose_covariance.reset();
         stage = ever_tracked ? RuntimeStage::kLost : RuntimeStage::kInitializing;
       }
       break;
     case PipelineStage::kReset:
       stage = RuntimeStage::kReset;
+      pose_covariance.reset();
       ++worker_counters.resets;
       last_failure = "estimator failed (" + ToString(o.estimator_failure) + "): " + o.message;
       break;
@@ -316,6 +320,7 @@ RuntimeHealth Runtime::Impl::Health() const {
     h.last_good_t_imu = last_good_t_imu;
     h.newest_imu_t = newest_imu_t;
     h.last_failure = last_failure;
+    h.pose_covariance = pose_covariance;
     h.counters = worker_counters;
     h.image_to_pose = image_latency.Summary();
     h.imu_to_propagated = imu_latency.Summary();

@@ -165,7 +165,7 @@ void ExpectIdentical(const Delivered& expected, const Delivered& actual) {
     if (!e.estimate) continue;
     EXPECT_EQ(a.estimate->T_w_b.p(), e.estimate->T_w_b.p()) << i;
     EXPECT_EQ(a.estimate->T_w_b.q().coeffs(), e.estimate->T_w_b.q().coeffs()) << i;
-    EXPECT_EQ(a.estimate->td, e.estimate->td) << i;
+    EXPECT_EQ(a.estimate->camera0().td, e.estimate->camera0().td) << i;
   }
   ASSERT_EQ(actual.propagated.size(), expected.propagated.size());
   for (size_t i = 0; i < expected.propagated.size(); ++i) {

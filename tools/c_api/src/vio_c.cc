@@ -89,9 +89,9 @@ vio_frame ToC(const vio::PipelineFrameOutput& o) {
     CopyVector(e.v_w_b, f.v_w_b);
     CopyVector(e.bg, f.bg);
     CopyVector(e.ba, f.ba);
-    CopyQuaternion(e.T_b_c.q(), f.q_b_c);
-    CopyVector(e.T_b_c.p(), f.p_b_c);
-    f.td = e.td;
+    CopyQuaternion(e.camera0().T_b_c.q(), f.q_b_c);
+    CopyVector(e.camera0().T_b_c.p(), f.p_b_c);
+    f.td = e.camera0().td;
   }
   return f;
 }

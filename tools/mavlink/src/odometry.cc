@@ -37,8 +37,8 @@ NedOdometry ToNed(const Pose& T_w_b, const Eigen::Vector3d& v_w_b, const Odometr
 
 Eigen::Matrix<double, 6, 6> CovarianceToNed(const Eigen::Matrix<double, 6, 6>& cov_w, const OdometryFrames& frames) {
   Eigen::Matrix<double, 6, 6> J = Eigen::Matrix<double, 6, 6>::Zero();
-  J.topRightCorner<3, 3>() = frames.R_ned_w;    // position from our dp
-  J.bottomLeftCorner<3, 3>() = frames.R_ned_w;  // rotation from our dtheta
+  J.topRightCorner<3, 3>() = frames.R_ned_w;                // position from our dp
+  J.bottomLeftCorner<3, 3>() = frames.R_b_frd.transpose();  // rotation from our dtheta (body frame)
   return J * cov_w * J.transpose();
 }
 

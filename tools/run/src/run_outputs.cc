@@ -10,18 +10,25 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments, vio::TimestampNs origin_ns) {
+Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& segments,
+                           const std::vector<std::string>& camera_names, vio::TimestampNs origin_ns) {
   std::ofstream out(path);
   if (!out) return Status::Error(path + ": cannot open for writing");
-  out << "#t[s],segment,td_ms,qx,qy,qz,qw,px,py,pz\n";
+  out << "#t[s],segment,camera,td_ms,qx,qy,qz,qw,px,py,pz,intrinsics\n";
   out.precision(10);
   for (size_t s = 0; s < segments.size(); ++s) {
     for (const vio::EstimatorFrameOutput& e : segments[s].outputs) {
-      const Eigen::Quaterniond& q = e.T_b_c.q();
-      const Eigen::Vector3d& p = e.T_b_c.p();
-      out << vio::io::FormatNsAsSeconds(origin_ns + vio::SecondsToNs(e.t_imu)) << ',' << s << ',' << e.td * 1e3 << ','
-          << q.x() << ',' << q.y() << ',' << q.z() << ',' << q.w() << ',' << p.x() << ',' << p.y() << ',' << p.z()
-          << '\n';
+      const std::string t = vio::io::FormatNsAsSeconds(origin_ns + vio::SecondsToNs(e.t_imu));
+      for (const vio::CameraEstimate& c : e.cameras) {
+        const Eigen::Quaterniond& q = c.T_b_c.q();
+        const Eigen::Vector3d& p = c.T_b_c.p();
+        out << t << ',' << s << ',' << camera_names.at(c.camera) << ',' << c.td * 1e3 << ',' << q.x() << ',' << q.y()
+            << ',' << q.z() << ',' << q.w() << ',' << p.x() << ',' << p.y() << ',' << p.z() << ',';
+        if (c.intrinsics) {
+          for (Eigen::Index i = 0; i < c.intrinsics->size(); ++i) out << (i > 0 ? " " : "") << (*c.intrinsics)(i);
+        }
+        out << '\n';
+      }
     }
   }
   if (!out) return Status::Error(path + ": write failed");
@@ -47,7 +54,8 @@ Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows
 
 double WallSecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder, TimestampNs origin_ns) {
+Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder,
+                     const std::vector<std::string>& camera_names, TimestampNs origin_ns) {
   const std::vector<Segment>& segments = recorder.segments();
   vio::io::Trajectory trajectory;
   std::vector<vio::io::VelocityAndBiases> states;
@@ -61,7 +69,8 @@ Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder, Ti
   const fs::path out(out_dir);
   if (Status s = vio::io::WriteTum((out / "trajectory.tum").string(), trajectory); !s.ok()) return s;
   if (Status s = vio::io::WriteEurocCsv((out / "trajectory.csv").string(), trajectory, states); !s.ok()) return s;
-  if (Status s = WriteCalibrationCsv((out / "calibration.csv").string(), segments, origin_ns); !s.ok()) return s;
+  if (Status s = WriteCalibrationCsv((out / "calibration.csv").string(), segments, camera_names, origin_ns); !s.ok())
+    return s;
   if (Status s = WriteTimingCsv((out / "timing.csv").string(), recorder.rows()); !s.ok()) return s;
   return Status::Ok();
 }

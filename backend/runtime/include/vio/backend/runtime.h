@@ -96,9 +96,9 @@ struct RuntimeHealth {
   /// The last estimator failure or frame rejection, in words (empty before any). A rejected frame
   /// leaves the stage as it was.
   std::string last_failure;
-  /// Covariance of the newest pose ([dtheta, dp], world frame, rad^2 / m^2). Unset: the sliding-window
-  /// estimator does not give one yet.
-  std::optional<Eigen::Matrix<double, 6, 6>> pose_covariance;
+  /// Covariance of the newest estimate's pose (vio::PoseCovariance: [dtheta, dp], rotation error in
+  /// the body frame); unset while not tracking or when the estimator gives none (the sliding window).
+  std::optional<PoseCovariance> pose_covariance;
   RuntimeCounters counters;
   /// Image pushed -> its frame's estimate delivered (frames with an estimate only).
   LatencySummary image_to_pose;

@@ -83,9 +83,9 @@ typedef struct vio_frame {
   double q_w_b[4];
   double p_w_b[3];
   double v_w_b[3];
-  double bg[3]; /* gyro bias, rad/s */
-  double ba[3]; /* accel bias, m/s^2 */
-  double q_b_c[4];
+  double bg[3];    /* gyro bias, rad/s */
+  double ba[3];    /* accel bias, m/s^2 */
+  double q_b_c[4]; /* camera 0's extrinsic and time offset */
   double p_b_c[3];
   double td; /* s */
 } vio_frame;

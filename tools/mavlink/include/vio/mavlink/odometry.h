@@ -42,9 +42,10 @@ struct NedOdometry {
 /// The frame change above.
 NedOdometry ToNed(const Pose& T_w_b, const Eigen::Vector3d& v_w_b, const OdometryFrames& frames = OdometryFrames());
 
-/// Our pose covariance (RuntimeHealth::pose_covariance: [dtheta, dp] in w) as MAVLink's [x, y, z,
-/// roll, pitch, yaw] in NED: reordered and rotated, the rotation block as small angles about NED's
-/// axes (roll / pitch / yaw errors for a level vehicle).
+/// Our pose covariance (vio::PoseCovariance: [dtheta, dp], the rotation error in the body frame b,
+/// the position error in w) as MAVLink's [x, y, z, roll, pitch, yaw]: reordered, the position block
+/// rotated into NED, the rotation block into body FRD (small angles about the body's axes: the roll,
+/// pitch and yaw errors of a near-level vehicle).
 Eigen::Matrix<double, 6, 6> CovarianceToNed(const Eigen::Matrix<double, 6, 6>& cov_w,
                                             const OdometryFrames& frames = OdometryFrames());
 

@@ -117,8 +117,8 @@ class RunRecorder {
     if (o.estimate) {
       std::snprintf(line, sizeof(line),
                     "t = %7.2f s  %-12s td = %7.2f ms  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB",
-                    data_s, state.c_str(), o.estimate->td * 1e3, o.num_features, fps, data_s / std::max(1e-9, wall),
-                    rss);
+                    data_s, state.c_str(), o.estimate->camera0().td * 1e3, o.num_features, fps,
+                    data_s / std::max(1e-9, wall), rss);
     } else {
       std::snprintf(line, sizeof(line),
                     "t = %7.2f s  %-12s %s  features %3d  %6.1f fps  x%.1f real time  peak RSS %.0f MiB", data_s,
@@ -150,7 +150,9 @@ class RunRecorder {
 };
 
 /// trajectory.tum and trajectory.csv (every segment's poses, one increasing stamp order),
-/// calibration.csv and timing.csv into `out_dir` (which must exist).
-Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder, TimestampNs origin_ns);
+/// calibration.csv (one row per frame and camera; `camera_names[i]`: the dataset name, cam0, ...,
+/// of the pipeline's camera i) and timing.csv into `out_dir` (which must exist).
+Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder,
+                     const std::vector<std::string>& camera_names, TimestampNs origin_ns);
 
 }  // namespace vio::run
