@@ -16,16 +16,21 @@ set(VIO_SANITIZE_SUBSET
   sfm_test
   factors_test marginalization_test estimator_input_test pose_manifold_test)
 
-# One executable per *_test.cc; LIBS are linked besides GTest.
+# One executable per *_test.cc; LIBS are linked besides GTest; LABELS go to every test case (e.g.
+# "threaded": the cases to run under ThreadSanitizer).
 function(vio_add_gtest src)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;LABELS" ${ARGN})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} vio_test_util GTest::gtest GTest::gmock GTest::gtest_main)
   vio_set_warnings(${name})
   set(properties ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
+  set(labels ${ARG_LABELS})
   if(name IN_LIST VIO_SANITIZE_SUBSET)
-    list(APPEND properties LABELS sanitize)
+    list(APPEND labels sanitize)
+  endif()
+  if(labels)
+    list(APPEND properties LABELS "${labels}")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
