@@ -10,6 +10,7 @@
 #include <glog/logging.h>
 
 #include "vio/backend/estimator.h"
+#include "vio/core/cpu_time.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/time.h"
 
@@ -246,6 +247,7 @@ void VioPipeline::Impl::ProcessReady(bool flush) {
 
 void VioPipeline::Impl::Process(Pending pending) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = ThreadCpuMs();
   PipelineFrameOutput out;
   out.t_cam = pending.t;
   TrackedFrame frame;
@@ -253,19 +255,24 @@ void VioPipeline::Impl::Process(Pending pending) {
     frame = std::move(*pending.tracked);
   } else {
     const Clock::time_point frontend_start = Clock::now();
+    const double frontend_cpu_start = ThreadCpuMs();
     StatusOr<TrackedFrame> tracked = tracker.Process(pending.t, pending.image, PredictRotation(pending.t));
     out.times.frontend_ms = MsSince(frontend_start);
+    out.times.frontend_cpu_ms = ThreadCpuMs() - frontend_cpu_start;
     if (!tracked.ok()) {
       CopyInitState(&out);
       Reject("frontend: " + tracked.status().message(), &out);
       out.times.total_ms = MsSince(start);
+      out.times.total_cpu_ms = ThreadCpuMs() - cpu_start;
       outputs.push_back(std::move(out));
       return;
     }
     frame = std::move(tracked).value();
+    out.frontend_stats = frame.stats;
   }
   BackendStep(frame, &out);
   out.times.total_ms = MsSince(start);
+  out.times.total_cpu_ms = ThreadCpuMs() - cpu_start;
   outputs.push_back(std::move(out));
 }
 
@@ -365,8 +372,10 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
 
 void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* out) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = ThreadCpuMs();
   StatusOr<EstimatorFrameOutput> result = estimator->AddFrame(frame, imu);
   out->times.estimator_ms = MsSince(start);
+  out->times.estimator_cpu_ms = ThreadCpuMs() - cpu_start;
   CopyInitState(out);
   if (estimator->status() == EstimatorStatus::kFailed) {
     RecoverFromFailure(frame, out);

@@ -66,12 +66,16 @@ enum class PipelineStage {
 /// "initializing" / "tracking" / "reset" / "rejected".
 std::string ToString(PipelineStage stage);
 
-/// Wall-clock time spent on one frame (milliseconds).
+/// Time spent on one frame (milliseconds): wall clock, and the processing thread's CPU time
+/// (vio/core/cpu_time.h), which other processes sharing the core do not inflate.
 struct PipelineTimes {
-  double frontend_ms = 0.0;     ///< FeatureTracker::Process (0 for AddTrackedFrame input).
-  double initializer_ms = 0.0;  ///< Initializer::AddFrame, and the hand-over to the estimator.
-  double estimator_ms = 0.0;    ///< Estimator::AddFrame (or Start at hand-over).
-  double total_ms = 0.0;        ///< The whole frame, bookkeeping included.
+  double frontend_ms = 0.0;       ///< FeatureTracker::Process (0 for AddTrackedFrame input).
+  double initializer_ms = 0.0;    ///< Initializer::AddFrame, and the hand-over to the estimator.
+  double estimator_ms = 0.0;      ///< Estimator::AddFrame (or Start at hand-over).
+  double total_ms = 0.0;          ///< The whole frame, bookkeeping included.
+  double frontend_cpu_ms = 0.0;   ///< CPU time of frontend_ms.
+  double estimator_cpu_ms = 0.0;  ///< CPU time of estimator_ms while tracking (0 at hand-over).
+  double total_cpu_ms = 0.0;      ///< CPU time of total_ms.
 };
 
 /// The outcome of one frame.
@@ -90,6 +94,8 @@ struct PipelineFrameOutput {
   /// What happened, in words: the initializer's message, the failure or the rejection reason.
   std::string message;
   PipelineTimes times;
+  /// The tracker's counts and step times for this frame (zeros for AddTrackedFrame input).
+  FrameStats frontend_stats;
 };
 
 /// Counts since Create().
