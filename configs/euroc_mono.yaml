@@ -131,9 +131,7 @@ backend:
     min_triangulation_angle_deg: 1.0 # largest ray angle needed to triangulate
     min_depth_m: 0.1                 # landmarks nearer / farther than these are dropped
     max_depth_m: 50.0
-    max_landmarks: 200               # per solve, longest tracks first (<= 0: all) ...
-    landmark_grid_cells: 1           # ... round by round over this many x this many cells of the image, the
-                                     # longest remaining track of each cell per round (1: longest tracks only)
+    max_landmarks: 200               # per solve, longest tracks first (<= 0: all)
     # --- Measurement model ---
     pixel_sigma: 1.0                 # feature position std (pixels)
     robust_loss: huber               # huber | cauchy
@@ -146,9 +144,6 @@ backend:
                                      # depend on the load: 0 (configs/batch/uncapped_solver.yaml) gives
                                      # bit-identical runs whatever the load, with unbounded solve times
     function_tolerance: 0.001        # stop when an iteration lowers the cost by less than this fraction
-    early_stop_relative_decrease: 0.0  # also stop right after an accepted iteration that lowered the cost by
-                                     # less than this fraction, instead of computing a step that Ceres then
-                                     # discards under function_tolerance (0: never)
     num_threads: 1                   # Ceres threads per solve; above 1 runs are not guaranteed bit-identical
     reintegrate_gyro_bias_change: 0.01   # rad/s: re-integrate preintegrations beyond this bias change
     reintegrate_accel_bias_change: 0.1   # m/s^2

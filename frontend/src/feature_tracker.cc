@@ -9,8 +9,6 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/video/tracking.hpp>
 
-#include "vio/core/cpu_time.h"
-
 namespace vio {
 namespace {
 
@@ -132,32 +130,18 @@ StatusOr<TrackedFrame> FeatureTracker::Process(double t, const cv::Mat& image,
     input = &work_image_;
   }
   const cv::Size window(options_.window_size_px, options_.window_size_px);
-  FrameStats& stats = frame.stats;
-  double cpu = ThreadCpuMs();
-  // Each step's CPU time: the time since the previous mark.
-  auto lap = [&cpu]() {
-    const double now = ThreadCpuMs();
-    const double elapsed = now - cpu;
-    cpu = now;
-    return elapsed;
-  };
   // No reuse of the caller's buffer: the pyramid outlives this call.
   cv::buildOpticalFlowPyramid(*input, pyramid_curr_, window, options_.pyramid_levels, /*withDerivatives=*/true,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, /*tryReuseInputImage=*/false);
-  stats.pyramid_cpu_ms = lap();
 
   if (!pts_.empty()) {
-    TrackPrevious(R_prev_curr, &stats);
-    stats.klt_cpu_ms = lap();
+    TrackPrevious(R_prev_curr, &frame.stats);
     if (options_.affine_refinement) RefineWithReferences(*input);
-    stats.refine_cpu_ms = lap();
-    RejectWithRansac(&stats);
-    RemoveCrowded(&stats);
-    stats.ransac_cpu_ms = lap();
+    RejectWithRansac(&frame.stats);
+    RemoveCrowded(&frame.stats);
   }
-  stats.tracked = static_cast<int>(pts_.size());
-  stats.detected = DetectNew(*input, DetectionImage());
-  stats.detection_cpu_ms = lap();
+  frame.stats.tracked = static_cast<int>(pts_.size());
+  frame.stats.detected = DetectNew(*input, DetectionImage());
   FillOutput(dt, &frame);
 
   std::swap(pyramid_prev_, pyramid_curr_);

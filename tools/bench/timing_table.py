@@ -15,8 +15,6 @@ import math
 import os
 import sys
 
-FRONTEND = ["frontend_cpu_ms", "pyramid_cpu_ms", "klt_cpu_ms", "refine_cpu_ms", "ransac_cpu_ms", "detection_cpu_ms"]
-ESTIMATOR = ["estimator_cpu_ms", "problem_cpu_ms", "solve_cpu_ms", "marginalization_cpu_ms"]
 
 
 def percentile(values, q):
@@ -39,18 +37,21 @@ def read_rows(run):
 
 def estimator_bench_by_minute(run):
     """vio_estimator_bench's frames.csv: the estimator alone on a feature-level sequence."""
-    rows = list(csv.DictReader(open(os.path.join(run, "frames.csv"))))
+    # A run still in progress may end in a partly written line.
+    rows = [r for r in csv.DictReader(open(os.path.join(run, "frames.csv"))) if None not in r.values()]
     t0 = float(rows[0]["t_cam"])
     minutes = {}
     for r in rows:
         minutes.setdefault(int((float(r["t_cam"]) - t0) // 60), []).append(r)
-    print("%s (estimator alone)\n| minute | frames | AddFrame CPU median (ms) | p99 | solve CPU median | landmarks median |" % run)
-    print("|---|---|---|---|---|---|")
+    print("%s (estimator alone)\n| minute | frames | solve CPU median (ms) | p99 | AddFrame wall median | landmarks median "
+          "| iterations mean |" % run)
+    print("|---|---|---|---|---|---|---|")
     for m in sorted(minutes):
         col = lambda k: [float(r[k]) for r in minutes[m]]
-        print("| %d | %d | %.2f | %.2f | %.2f | %.0f |" % (
-            m + 1, len(minutes[m]), percentile(col("total_cpu_ms"), 0.5), percentile(col("total_cpu_ms"), 0.99),
-            percentile(col("solve_cpu_ms"), 0.5), percentile(col("landmarks"), 0.5)))
+        print("| %d | %d | %.2f | %.2f | %.2f | %.0f | %.2f |" % (
+            m + 1, len(minutes[m]), percentile(col("solve_cpu_ms"), 0.5), percentile(col("solve_cpu_ms"), 0.99),
+            percentile(col("total_ms"), 0.5), percentile(col("landmarks"), 0.5),
+            sum(col("iterations")) / len(minutes[m])))
 
 
 def by_minute(runs):
@@ -86,10 +87,13 @@ def table(runs):
         name, len(rs), percentile([float(r[key]) for r in rs], 0.5), percentile([float(r[key]) for r in rs], 0.99)))
     line("frame, all frames", rows, "total_cpu_ms")
     line("frame, tracking", tracked, "total_cpu_ms")
-    for key in FRONTEND:
-        line(key.replace("_cpu_ms", ""), rows, key)
-    for key in ESTIMATOR:
-        line(key.replace("_cpu_ms", "") + " (tracking)", tracked, key)
+    line("frontend", rows, "frontend_cpu_ms")
+    line("estimator (tracking)", tracked, "estimator_cpu_ms")
+    line("solve (tracking)", tracked, "solve_cpu_ms")
+    for r in tracked:
+        r["other_cpu_ms"] = float(r["estimator_cpu_ms"]) - float(r["solve_cpu_ms"])
+    line("estimator besides the solve: problem build, triangulation, outliers, marginalization", tracked,
+         "other_cpu_ms")
     line("landmarks per solve (count)", tracked, "landmarks")
     line("solver iterations (count)", tracked, "iterations")
     for run in runs:

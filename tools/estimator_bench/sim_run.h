@@ -174,19 +174,6 @@ inline SimRun RunEstimator(SlidingWindowEstimator* estimator, const sim::Simulat
   return RunEstimator(estimator, seq, frames, handoff, [](const SimRunFrame&) {});
 }
 
-/// A new estimator with `options` on camera 0 of `seq` (its true noise model), from a truth
-/// hand-off perturbed as `run_options` say, over every frame.
-inline SimRun RunFromTruthHandoff(const BackendOptions& options, const sim::SimulatedSequence& seq,
-                                  const SimRunOptions& run_options = {}) {
-  const std::vector<TrackedFrame> frames = TrackedFrames(seq);
-  EstimatorSensors sensors;
-  sensors.cameras = {seq.truth.cameras[0]};
-  sensors.imu_noise = seq.truth.imu.noise;
-  StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options, sensors);
-  CHECK(estimator.ok()) << estimator.status().message();
-  return RunEstimator(&*estimator, seq, frames, TruthHandoff(seq, frames, run_options));
-}
-
 /// Calibration errors of an output against the truth of the run.
 inline double RotationErrorDeg(const Pose& a, const Pose& b) {
   return so3::AngularDistance(a.q(), b.q()) * 180.0 / M_PI;

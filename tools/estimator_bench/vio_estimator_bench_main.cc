@@ -100,7 +100,7 @@ int Main() {
   std::ofstream csv(FLAGS_out + "/frames.csv");
   csv << "t_cam,solve_ms,solve_cpu_ms,marginalization_ms,total_ms,iterations,landmarks,outliers,marginalization,td_err_"
          "ms,"
-         "rot_err_deg,trans_err_m,pos_err_m,body_rot_err_deg,total_cpu_ms\n";
+         "rot_err_deg,trans_err_m,pos_err_m,body_rot_err_deg\n";
   std::vector<double> rss_by_minute;
   double next_minute = handoff.keyframes.front().t_cam + 60.0;
   const Pose T_b_c_true = seq->truth.cameras[0].T_b_c;
@@ -114,7 +114,7 @@ int Main() {
             << static_cast<int>(o.marginalization) << ',' << (o.td - td_true) * 1e3 << ','
             << estimator_bench::RotationErrorDeg(o.T_b_c, T_b_c_true) << ',' << (o.T_b_c.p() - T_b_c_true.p()).norm()
             << ',' << (o.T_w_b.p() - f.T_w_b_true.p()).norm() << ','
-            << estimator_bench::RotationErrorDeg(o.T_w_b, f.T_w_b_true) << ',' << o.total_cpu_ms << '\n';
+            << estimator_bench::RotationErrorDeg(o.T_w_b, f.T_w_b_true) << '\n';
         if (o.t_cam >= next_minute) {
           rss_by_minute.push_back(io::PeakRssMb());
           next_minute += 60.0;

@@ -13,8 +13,9 @@
 //                                    CSV has EuRoC's 17 groundtruth columns (p, q wxyz, v, bg, ba)
 //   trajectory_aligned.tum           the same, SE(3)-aligned to the groundtruth (when present)
 //   calibration.csv                  t, td_ms, q_b_c (xyzw), p_b_c per tracked frame
-//   timing.csv                       per frame: stage, wall-clock ms of each stage, then the thread's CPU ms
-//                                    of each stage and step, landmarks and solver iterations
+//   timing.csv                       per frame: stage, wall-clock ms of each stage, then the pipeline
+//                                    thread's CPU ms of the frontend, estimator, solve and frame, landmarks
+//                                    and solver iterations
 //   summary.json                     init time, resets, final calibration, speed (x real time of the
 //                                    whole run, and of the pipeline alone without image decoding;
 //                                    image_read_ms_mean: the pipeline thread's wait for each image),
@@ -121,21 +122,17 @@ Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows
   std::ofstream out(path);
   if (!out) return Status::Error(path + ": cannot open for writing");
   out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms,"
-         "frontend_cpu_ms,pyramid_cpu_ms,klt_cpu_ms,refine_cpu_ms,ransac_cpu_ms,detection_cpu_ms,estimator_cpu_ms,"
-         "problem_cpu_ms,solve_cpu_ms,marginalization_cpu_ms,total_cpu_ms,landmarks,iterations\n";
+         "frontend_cpu_ms,estimator_cpu_ms,solve_cpu_ms,total_cpu_ms,landmarks,iterations\n";
   for (const FrameRow& r : rows) {
     const vio::PipelineFrameOutput& o = r.output;
     const bool solved = o.stage == vio::PipelineStage::kTracking && o.estimate;
     const vio::EstimatorFrameOutput none;
     const vio::EstimatorFrameOutput& e = solved ? *o.estimate : none;
-    const vio::FrameStats& f = o.frontend_stats;
     out << r.t_cam_ns << ',' << vio::ToString(o.stage) << ',' << o.num_features << ',' << o.times.frontend_ms << ','
         << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << e.solve_ms << ',' << e.marginalization_ms
-        << ',' << o.times.total_ms << ',' << o.times.frontend_cpu_ms << ',' << f.pyramid_cpu_ms << ',' << f.klt_cpu_ms
-        << ',' << f.refine_cpu_ms << ',' << f.ransac_cpu_ms << ',' << f.detection_cpu_ms << ','
-        << o.times.estimator_cpu_ms << ',' << e.problem_cpu_ms << ',' << e.solve_cpu_ms << ','
-        << e.marginalization_cpu_ms << ',' << o.times.total_cpu_ms << ',' << e.num_landmarks << ','
-        << e.solver_iterations << '\n';
+        << ',' << o.times.total_ms << ',' << o.times.frontend_cpu_ms << ',' << o.times.estimator_cpu_ms << ','
+        << e.solve_cpu_ms << ',' << o.times.total_cpu_ms << ',' << e.num_landmarks << ',' << e.solver_iterations
+        << '\n';
   }
   if (!out) return Status::Error(path + ": write failed");
   return Status::Ok();

@@ -268,7 +268,6 @@ void VioPipeline::Impl::Process(Pending pending) {
       return;
     }
     frame = std::move(tracked).value();
-    out.frontend_stats = frame.stats;
   }
   BackendStep(frame, &out);
   out.times.total_ms = MsSince(start);

@@ -10,7 +10,6 @@
 #include <Eigen/LU>
 
 #include "estimator_impl.h"
-#include "vio/core/cpu_time.h"
 #include "vio/core/so3.h"
 #include "vio/core/time.h"
 
@@ -297,7 +296,6 @@ EstimatorFrameOutput SlidingWindowEstimator::Impl::MakeOutput() const {
 
 StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
   const auto start_time = std::chrono::steady_clock::now();
-  const double cpu_start = ThreadCpuMs();
   if (status != EstimatorStatus::kTracking) {
     return Status::Error("estimator AddFrame(): not tracking (" + ToString(status) +
                              (status == EstimatorStatus::kFailed ? ", " + failure_message + "; call Reset()" : "") +
@@ -376,20 +374,16 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   out.solver_iterations = report.iterations;
   out.solve_ms = report.solve_ms;
   out.solve_cpu_ms = report.solve_cpu_ms;
-  out.problem_cpu_ms = report.problem_cpu_ms;
   if (static_cast<int>(frames.size()) > opts().window_size) {
     const auto marg_start = std::chrono::steady_clock::now();
-    const double marg_cpu_start = ThreadCpuMs();
     const bool keyframe = SecondNewestIsKeyframe();
     const Status s = keyframe ? MarginalizeOldest() : MarginalizeSecondNewest();
     if (!s.ok()) return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
     out.marginalization = keyframe ? MarginalizationKind::kOldest : MarginalizationKind::kSecondNewest;
     out.marginalization_ms = MsSince(marg_start);
-    out.marginalization_cpu_ms = ThreadCpuMs() - marg_cpu_start;
   }
   PropagateFromNewest(imu);
   out.total_ms = MsSince(start_time);
-  out.total_cpu_ms = ThreadCpuMs() - cpu_start;
   return out;
 }
 

@@ -87,7 +87,6 @@ struct SlidingWindowEstimator::Impl {
     int iterations = 0;
     double solve_ms = 0.0;
     double solve_cpu_ms = 0.0;
-    double problem_cpu_ms = 0.0;
   };
   /// The linear solver's ordering: the landmarks' blocks `inverse_depths` first, then the states.
   std::shared_ptr<ceres::ParameterBlockOrdering> EliminationOrdering(std::vector<double>* inverse_depths);

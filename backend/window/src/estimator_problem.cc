@@ -6,11 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <utility>
-#include <vector>
+#include <ctime>
 
 #include <ceres/evaluation_callback.h>
-#include <ceres/iteration_callback.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/solver.h>
 
@@ -19,7 +17,6 @@
 #include "vio/backend/marginalization_factor.h"
 #include "vio/backend/reprojection_factor_feature_velocity.h"
 #include "vio/backend/reprojection_factor_imu_interp.h"
-#include "vio/core/cpu_time.h"
 
 namespace vio {
 
@@ -47,41 +44,10 @@ std::vector<Landmark*> SlidingWindowEstimator::Impl::SelectLandmarks() {
     std::stable_sort(selected.begin(), selected.end(), [](const Landmark* a, const Landmark* b) {
       return a->observations.size() > b->observations.size();
     });
-    estimator_internal::SpreadOverImage(opts().landmark_grid_cells, &selected);
     selected.resize(cap);
   }
   return selected;
 }
-
-namespace estimator_internal {
-namespace {
-
-// Cell of a normalized-plane point in a cells x cells grid over the box [lo, hi].
-int GridCell(const Eigen::Vector2d& uv, const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, int cells) {
-  const Eigen::Vector2d span = (hi - lo).cwiseMax(1e-12);
-  const auto index = [cells](double f) { return std::clamp(static_cast<int>(f * cells), 0, cells - 1); };
-  return index((uv.y() - lo.y()) / span.y()) * cells + index((uv.x() - lo.x()) / span.x());
-}
-
-}  // namespace
-
-void SpreadOverImage(int cells, std::vector<Landmark*>* ranked) {
-  if (cells <= 1 || ranked->empty()) return;
-  Eigen::Vector2d lo = ranked->front()->observations.back().uv;
-  Eigen::Vector2d hi = lo;
-  for (const Landmark* l : *ranked) {
-    lo = lo.cwiseMin(l->observations.back().uv);
-    hi = hi.cwiseMax(l->observations.back().uv);
-  }
-  std::vector<int> taken(static_cast<size_t>(cells * cells), 0);
-  std::vector<std::pair<int, Landmark*>> by_round;  // (round, landmark)
-  by_round.reserve(ranked->size());
-  for (Landmark* l : *ranked) by_round.emplace_back(taken[GridCell(l->observations.back().uv, lo, hi, cells)]++, l);
-  std::stable_sort(by_round.begin(), by_round.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  for (size_t i = 0; i < by_round.size(); ++i) (*ranked)[i] = by_round[i].second;
-}
-
-}  // namespace estimator_internal
 
 void SlidingWindowEstimator::Impl::AddStateBlocks(ceres::Problem* problem) {
   for (const auto& f : frames) {
@@ -146,23 +112,6 @@ class StateCaptureUpdate final : public ceres::EvaluationCallback {
  private:
   std::vector<estimator_internal::StateCapture>* captures_;
   const double* td_;
-};
-
-// Ends a solve after an accepted iteration whose relative cost decrease fell below a threshold
-// (EstimatorOptions::early_stop_relative_decrease): the step Ceres would try next is predicted to
-// fall below function_tolerance, and Ceres would compute and then discard it.
-class EarlyStop final : public ceres::IterationCallback {
- public:
-  explicit EarlyStop(double relative_decrease) : relative_decrease_(relative_decrease) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    if (summary.iteration == 0 || !summary.step_is_successful) return ceres::SOLVER_CONTINUE;
-    const double before = summary.cost + summary.cost_change;
-    return summary.cost_change < relative_decrease_ * before ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
-                                                             : ceres::SOLVER_CONTINUE;
-  }
-
- private:
-  double relative_decrease_;
 };
 
 }  // namespace
@@ -236,7 +185,6 @@ void SlidingWindowEstimator::Impl::ReintegrateIfNeeded() {
 }
 
 SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(const std::vector<Landmark*>& selected) {
-  const double build_start = ThreadCpuMs();
   std::vector<StateCapture> captures = CapturesAt(frames, td);
   StateCaptureUpdate capture_update(&captures, &td);
   ceres::Problem::Options problem_options = ProblemOptions();
@@ -265,17 +213,14 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   o.num_threads = opts().num_threads;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
-  EarlyStop early_stop(opts().early_stop_relative_decrease);
-  if (opts().early_stop_relative_decrease > 0.0) o.callbacks.push_back(&early_stop);
 
   ceres::Solver::Summary summary;
   const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = ThreadCpuMs();
+  const std::clock_t cpu_start = std::clock();
   ceres::Solve(o, &problem, &summary);
   for (size_t i = 0; i < selected.size(); ++i) selected[i]->inverse_depth = inverse_depths[i];
   SolveReport report;
-  report.solve_cpu_ms = ThreadCpuMs() - cpu_start;
-  report.problem_cpu_ms = cpu_start - build_start;
+  report.solve_cpu_ms = 1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   report.iterations = static_cast<int>(summary.iterations.size());
   VLOG(2) << "estimator solve: " << summary.BriefReport() << ", " << summary.num_unsuccessful_steps

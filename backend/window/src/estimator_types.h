@@ -62,11 +62,6 @@ struct Landmark {
 /// std::map nodes keep their addresses: the inverse-depth blocks live in them.
 using LandmarkMap = std::map<FeatureId, Landmark>;
 
-/// Reorders landmarks ranked best first so that any prefix covers the image: round by round, the
-/// best remaining landmark of every cell of a cells x cells grid over the box their newest
-/// observations span; the ranking holds within a round (cells <= 1: unchanged).
-void SpreadOverImage(int cells, std::vector<Landmark*>* ranked);
-
 /// The camera pose and bearing of an observation as the reprojection model sees it: the 3D point
 /// at depth z along the ray is T_w_c * (bearing * z), bearing.z() == 1.
 struct Ray {

@@ -22,7 +22,14 @@ SimRun RunShortCircle(const BackendOptions& options, const estimator_bench::SimR
     CHECK(seq.ok()) << seq.status().message();
     return new sim::SimulatedSequence(std::move(seq).value());
   }();
-  return estimator_bench::RunFromTruthHandoff(options, *sequence, run_options);
+  const std::vector<TrackedFrame> frames = estimator_bench::TrackedFrames(*sequence);
+  EstimatorSensors sensors;
+  sensors.cameras = {sequence->truth.cameras[0]};
+  sensors.imu_noise = sequence->truth.imu.noise;
+  StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options, sensors);
+  CHECK(estimator.ok()) << estimator.status().message();
+  return estimator_bench::RunEstimator(&*estimator, *sequence, frames,
+                                       estimator_bench::TruthHandoff(*sequence, frames, run_options));
 }
 
 TEST(EstimatorFixedCalibration, TimeOffsetStaysAtTheHandoffValue) {

@@ -25,14 +25,12 @@ void VisitFields(EstimatorOptions* o, Visitor&& visit) {
   visit("min_depth_m", &o->min_depth_m);
   visit("max_depth_m", &o->max_depth_m);
   visit("max_landmarks", &o->max_landmarks);
-  visit("landmark_grid_cells", &o->landmark_grid_cells);
   visit("pixel_sigma", &o->pixel_sigma);
   visit("loss_scale_px", &o->loss_scale_px);
   visit("outlier_threshold_px", &o->outlier_threshold_px);
   visit("max_num_iterations", &o->max_num_iterations);
   visit("max_solver_time_s", &o->max_solver_time_s);
   visit("function_tolerance", &o->function_tolerance);
-  visit("early_stop_relative_decrease", &o->early_stop_relative_decrease);
   visit("num_threads", &o->num_threads);
   visit("reintegrate_gyro_bias_change", &o->reintegrate_gyro_bias_change);
   visit("reintegrate_accel_bias_change", &o->reintegrate_accel_bias_change);

@@ -63,12 +63,9 @@ struct EstimatorFrameOutput {
   int num_outliers_removed = 0;  ///< observations removed after this solve
   int solver_iterations = 0;
   double solve_ms = 0.0;  ///< wall-clock of the solve
-  /// Processor time of the calling thread (vio/core/cpu_time.h): equals the wall clock on an
-  /// otherwise idle core, and stays meaningful when other processes share the CPU.
-  double solve_cpu_ms = 0.0;    ///< the solve
-  double problem_cpu_ms = 0.0;  ///< building the solver's problem (blocks and factors)
-  double marginalization_cpu_ms = 0.0;
-  double total_cpu_ms = 0.0;  ///< the whole AddFrame()
+  /// Processor time of the solve (std::clock): equals solve_ms on an otherwise idle core, and
+  /// stays meaningful when other processes share the CPU.
+  double solve_cpu_ms = 0.0;
   double marginalization_ms = 0.0;
   double total_ms = 0.0;  ///< the whole AddFrame()
 };

@@ -37,12 +37,6 @@ struct FrameStats {
   int rejected_ransac = 0;  ///< Outliers of the fundamental-matrix RANSAC.
   int removed_crowded = 0;  ///< Converged onto an older track (closer than min_distance_px).
   bool reset = false;       ///< Tracks were dropped (first frame or a time gap).
-  /// CPU time of the tracker's steps (ms, the calling thread's; vio/core/cpu_time.h).
-  double pyramid_cpu_ms = 0.0;    ///< Image pyramid with derivatives.
-  double klt_cpu_ms = 0.0;        ///< Forward and backward Lucas-Kanade.
-  double refine_cpu_ms = 0.0;     ///< Affine refinement against the reference patches.
-  double ransac_cpu_ms = 0.0;     ///< RANSAC and the crowding check.
-  double detection_cpu_ms = 0.0;  ///< Corner response, selection and sub-pixel refinement.
 };
 
 struct TrackedFrame {

@@ -94,8 +94,6 @@ struct PipelineFrameOutput {
   /// What happened, in words: the initializer's message, the failure or the rejection reason.
   std::string message;
   PipelineTimes times;
-  /// The tracker's counts and step times for this frame (zeros for AddTrackedFrame input).
-  FrameStats frontend_stats;
 };
 
 /// Counts since Create().

@@ -63,12 +63,8 @@ struct EstimatorOptions {
   double min_triangulation_angle_deg = 1.0;
   double min_depth_m = 0.1;   ///< Landmarks nearer than this to their host camera are dropped.
   double max_depth_m = 50.0;  ///< ... and farther than this.
-  /// Landmarks in one solve, longest tracks first (<= 0: all) ...
+  /// Landmarks in one solve, longest tracks first (<= 0: all).
   int max_landmarks = 200;
-  /// ... taken round by round over a landmark_grid_cells x landmark_grid_cells grid of the image
-  /// (where each was seen last), the longest remaining track of every cell per round, so that
-  /// a cap does not leave parts of the image without landmarks (1: longest tracks only).
-  int landmark_grid_cells = 1;
 
   // --- Measurement model ---
   double pixel_sigma = 1.0;  ///< Std of a feature position (pixels): weight of the reprojections.
@@ -89,11 +85,6 @@ struct EstimatorOptions {
   /// warm-started, so one or two iterations reach the noise level; later ones mostly wander along
   /// the unobservable yaw / position directions.
   double function_tolerance = 1e-3;
-  /// A solve also stops right after an accepted iteration that lowered the cost by less than this
-  /// fraction (0: never). Ceres judges function_tolerance on the next step only after computing
-  /// and evaluating it, and then discards it: a whole linear solve and cost evaluation for
-  /// nothing. Below this decrease the next step is predicted not to pay.
-  double early_stop_relative_decrease = 0.0;
   /// Ceres threads per solve. Above 1, Ceres sums the residual blocks' contributions in the order
   /// its threads happen to finish, so runs are no longer guaranteed bit-identical.
   int num_threads = 1;
