@@ -17,7 +17,9 @@
 //   calibration.csv                  per tracked frame and camera: t, segment, camera (cam0, ...),
 //                                    td_ms, q_b_c (xyzw), p_b_c, intrinsics (camera.h order, space-
 //                                    separated; empty unless the estimator refines them)
-//   timing.csv                       per frame: stage and wall-clock ms of each stage
+//   timing.csv                       per frame: stage, wall-clock ms of each stage, then the pipeline
+//                                    thread's CPU ms of the frontend, estimator, solve and frame, landmarks
+//                                    and solver iterations
 //   summary.json                     init time, resets, final calibration, speed (x real time of the
 //                                    whole run, and of the pipeline alone without image decoding;
 //                                    image_read_ms_mean: the pipeline thread's wait for each image),

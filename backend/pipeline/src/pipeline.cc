@@ -12,6 +12,7 @@
 #include <glog/logging.h>
 
 #include "vio/backend/estimator.h"
+#include "vio/core/cpu_time.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/time.h"
 #include "vio/msckf/msckf.h"
@@ -344,6 +345,7 @@ void VioPipeline::Impl::ProcessReady(bool flush) {
 
 void VioPipeline::Impl::Process(Pending pending) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = ThreadCpuMs();
   PipelineFrameOutput out;
   out.camera = pending.camera;
   out.t_cam = pending.t;
@@ -352,14 +354,17 @@ void VioPipeline::Impl::Process(Pending pending) {
     frame = std::move(*pending.tracked);
   } else {
     const Clock::time_point frontend_start = Clock::now();
+    const double frontend_cpu_start = ThreadCpuMs();
     StatusOr<TrackedFrame> tracked =
         trackers[pending.camera].Process(pending.t, pending.image, PredictRotation(pending.camera, pending.t));
     if (tracked.ok()) TagCamera(pending.camera, num_cameras(), &*tracked);
     out.times.frontend_ms = MsSince(frontend_start);
+    out.times.frontend_cpu_ms = ThreadCpuMs() - frontend_cpu_start;
     if (!tracked.ok()) {
       CopyInitState(&out);
       Reject("frontend: " + tracked.status().message(), &out);
       out.times.total_ms = MsSince(start);
+      out.times.total_cpu_ms = ThreadCpuMs() - cpu_start;
       outputs.push_back(std::move(out));
       return;
     }
@@ -367,6 +372,7 @@ void VioPipeline::Impl::Process(Pending pending) {
   }
   BackendStep(frame, &out);
   out.times.total_ms = MsSince(start);
+  out.times.total_cpu_ms = ThreadCpuMs() - cpu_start;
   outputs.push_back(std::move(out));
 }
 
@@ -484,8 +490,10 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
 
 void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* out) {
   const Clock::time_point start = Clock::now();
+  const double cpu_start = ThreadCpuMs();
   StatusOr<EstimatorFrameOutput> result = estimator->AddFrame(frame, imu);
   out->times.estimator_ms = MsSince(start);
+  out->times.estimator_cpu_ms = ThreadCpuMs() - cpu_start;
   CopyInitState(out);
   if (estimator->status() == EstimatorStatus::kFailed) {
     RecoverFromFailure(frame, out);

@@ -38,13 +38,18 @@ Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& 
 Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows) {
   std::ofstream out(path);
   if (!out) return Status::Error(path + ": cannot open for writing");
-  out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms\n";
+  out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms,"
+         "frontend_cpu_ms,estimator_cpu_ms,solve_cpu_ms,total_cpu_ms,landmarks,iterations\n";
   for (const FrameRow& r : rows) {
     const vio::PipelineFrameOutput& o = r.output;
     const bool solved = o.stage == vio::PipelineStage::kTracking && o.estimate;
+    const vio::EstimatorFrameOutput none;
+    const vio::EstimatorFrameOutput& e = solved ? *o.estimate : none;
     out << r.t_cam_ns << ',' << vio::ToString(o.stage) << ',' << o.num_features << ',' << o.times.frontend_ms << ','
-        << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << (solved ? o.estimate->solve_ms : 0.0) << ','
-        << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << '\n';
+        << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << e.solve_ms << ',' << e.marginalization_ms
+        << ',' << o.times.total_ms << ',' << o.times.frontend_cpu_ms << ',' << o.times.estimator_cpu_ms << ','
+        << e.solve_cpu_ms << ',' << o.times.total_cpu_ms << ',' << e.num_landmarks << ',' << e.solver_iterations
+        << '\n';
   }
   if (!out) return Status::Error(path + ": write failed");
   return Status::Ok();
