@@ -30,7 +30,7 @@ shifts_ms: {from: -100, to: 100, step: 20}  # default [0]; a list ([-100, 0, 100
 repeats: 1                   # default 1; repeat r adds r microseconds to the shift: the same problem
                              # with other rounding (one run's ATE varies by up to 30 % with that alone)
 modes: [run, init]           # default [run]; run = vio_run, init = vio_init_bench
-backends: [window]           # default [window] (the sliding-window estimator; vio_run's only one today)
+backends: [window]           # default [window]; window (the sliding-window estimator) and/or msckf
 configs: [../euroc_mono.yaml]  # default [configs/euroc_mono.yaml]; one set of jobs per pipeline config
 
 init:                        # vio_init_bench (mode init)

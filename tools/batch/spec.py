@@ -14,9 +14,9 @@ from typing import Optional
 
 import yaml
 
-# Backends of vio_run, each with the arguments that select it (vio_run --backend). The MSCKF's
-# `"msckf": ["--backend", "msckf"]` joins when backend/msckf is built (vio_run rejects it until then).
-BACKENDS = {"window": []}
+# Backends of vio_run, each with the arguments that select it (vio_run --backend): the sliding
+# window (the config's default) and the MSCKF.
+BACKENDS = {"window": [], "msckf": ["--backend", "msckf"]}
 MODES = ("run", "init")
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 DEFAULT_CONFIG = os.path.join(REPO, "configs", "euroc_mono.yaml")
