@@ -155,7 +155,13 @@ backend:
     max_position_jump_m: 1.0         # change of the previous newest state in one solve
     max_rotation_jump_deg: 30.0
     max_velocity_jump_m_s: 2.0
-    max_imu_gap_s: 0.05              # longer gaps between IMU samples fail
+    # --- IMU gaps (lost readings) ---
+    max_imu_gap_s: 0.05              # IMU sample intervals longer than this (s) are gaps
+    max_bridged_imu_gap_s: 0.5       # gaps up to this (s) are bridged without a reset (the interpolated readings
+                                     # across them integrated with the noise below, vision carrying the state);
+                                     # longer ones fail (imu_gap) and re-initialize; = max_imu_gap_s: no bridging
+    imu_gap_gyro_noise_density: 0.2  # rad/s/sqrt(Hz) assumed inside a gap (8 deg 1-sigma over 0.5 s)
+    imu_gap_accel_noise_density: 1.0 # m/s^2/sqrt(Hz) assumed inside a gap (0.7 m/s 1-sigma over 0.5 s)
 
 # Noise the initializer and the estimator assume (vio::ImuNoiseScale): the IMU's sensor.yaml densities
 # times these factors. A datasheet describes the sensor at rest; on a multirotor, rotor vibration and
@@ -167,3 +173,16 @@ imu:
   gyro_random_walk_scale: 1.0
   accel_noise_density_scale: 1.0
   accel_random_walk_scale: 1.0
+  # Measurement range (vio::ImuRange): a reading at or beyond it on any axis is saturated and refused
+  # (counted like a non-finite one); 0 turns the check off. EuRoC's ADIS16448: +-1000 deg/s, +-18 g.
+  gyro_range_rad_s: 17.45
+  accel_range_m_s2: 176.5
+
+# After an estimator failure (vio::RecoveryOptions): the pipeline re-initializes; with
+# continue_world_frame the new estimate continues in the previous world frame. The last good state is
+# carried forward with the IMU to the new initializer's keyframes; the new estimate is then moved by
+# the yaw about gravity and the translation that put its oldest carried keyframe on the carried state
+# (gravity fixes roll and pitch in both). Resets are still counted.
+recovery:
+  continue_world_frame: true
+  max_carry_s: 10.0                  # carry the last good state at most this long (s); later: a new world frame

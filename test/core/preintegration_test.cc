@@ -384,6 +384,78 @@ TEST(ImuPreintegration, AppendRejectsAnotherNoiseModel) {
   EXPECT_EQ(first.t_end(), 1.0);
 }
 
+ImuGapNoise TestGapNoise() {
+  ImuGapNoise gap;
+  gap.min_interval_s = 0.05;
+  gap.gyro_noise_density = 0.2;
+  gap.accel_noise_density = 1.0;
+  return gap;
+}
+
+/// `imu` without the samples strictly inside (t0, t1).
+std::vector<ImuSample> WithGap(const std::vector<ImuSample>& imu, double t0, double t1) {
+  std::vector<ImuSample> kept;
+  for (const ImuSample& s : imu) {
+    if (s.t <= t0 || s.t >= t1) kept.push_back(s);
+  }
+  return kept;
+}
+
+// Across a gap the interpolated readings take the gap densities: the deltas are those of the
+// interpolation, the rotation variance grows by the gap density^2 times the gap, and an interval
+// without a gap is not touched by the gap model.
+TEST(ImuPreintegration, StepsInsideAGapTakeTheGapNoise) {
+  const AnalyticTrajectory truth;
+  const std::vector<ImuSample> imu = WithGap(truth.Imu(2.0, 200.0, kTrueBg, kTrueBa), 1.0, 1.3);
+  const ImuGapNoise gap = TestGapNoise();
+  const ImuPreintegration plain = MustCreate(imu, 0.9, 1.5, kTrueBg, kTrueBa);
+  const ImuPreintegration bridged = ImuPreintegration::Create(imu, 0.9, 1.5, ImuNoise(), kTrueBg, kTrueBa, gap).value();
+  ASSERT_EQ(bridged.gaps().size(), 1u);
+  EXPECT_NEAR(bridged.gaps()[0].first, 1.0, 1e-9);
+  EXPECT_NEAR(bridged.gaps()[0].second, 1.3, 1e-9);
+  EXPECT_EQ(bridged.delta_q().coeffs(), plain.delta_q().coeffs());
+  EXPECT_EQ(bridged.delta_v(), plain.delta_v());
+  EXPECT_EQ(bridged.delta_p(), plain.delta_p());
+  const double rotation_variance = bridged.covariance().block<3, 3>(0, 0).trace() / 3.0;
+  const double expected = std::pow(gap.gyro_noise_density, 2) * 0.3 + std::pow(ImuNoise().gyro_noise_density, 2) * 0.3;
+  EXPECT_NEAR(rotation_variance / expected, 1.0, 0.02);
+  EXPECT_GT(bridged.covariance()(3, 3), 1e4 * plain.covariance()(3, 3));
+  // The bias random walks stay the sensor's.
+  EXPECT_NEAR(bridged.covariance()(9, 9), plain.covariance()(9, 9), 1e-15);
+
+  const ImuPreintegration no_gap = ImuPreintegration::Create(imu, 0.2, 0.8, ImuNoise(), kTrueBg, kTrueBa, gap).value();
+  EXPECT_TRUE(no_gap.gaps().empty());
+  EXPECT_EQ(no_gap.covariance(), MustCreate(imu, 0.2, 0.8, kTrueBg, kTrueBa).covariance());
+}
+
+// A frame inside the gap splits it; merging the two intervals keeps both parts of the gap.
+TEST(ImuPreintegration, AppendKeepsTheGapsOfBothIntervals) {
+  const AnalyticTrajectory truth;
+  const std::vector<ImuSample> imu = WithGap(truth.Imu(2.0, 200.0, kTrueBg, kTrueBa), 1.0, 1.3);
+  const ImuGapNoise gap = TestGapNoise();
+  ImuPreintegration a = ImuPreintegration::Create(imu, 0.9, 1.15, ImuNoise(), kTrueBg, kTrueBa, gap).value();
+  const ImuPreintegration b = ImuPreintegration::Create(imu, 1.15, 1.5, ImuNoise(), kTrueBg, kTrueBa, gap).value();
+  std::vector<ImuSample> joined = a.samples();
+  joined.insert(joined.end(), b.samples().begin() + 1, b.samples().end());
+  ASSERT_TRUE(a.Append(b).ok());
+  EXPECT_EQ(a.gaps().size(), 2u);
+  ExpectSameDeltas(a, ImuPreintegration::Create(joined, 0.9, 1.5, ImuNoise(), kTrueBg, kTrueBa, gap).value(), 1e-12);
+
+  ImuGapNoise other = gap;
+  other.accel_noise_density *= 2.0;
+  ImuPreintegration c = ImuPreintegration::Create(imu, 0.9, 1.15, ImuNoise(), kTrueBg, kTrueBa, gap).value();
+  const Status s = c.Append(ImuPreintegration::Create(imu, 1.15, 1.5, ImuNoise(), kTrueBg, kTrueBa, other).value());
+  EXPECT_THAT(s.message(), HasSubstr("noise"));
+}
+
+TEST(ImuPreintegration, RejectsAnInvalidGapModel) {
+  const std::vector<ImuSample> imu = AnalyticTrajectory().Imu(1.0, 200.0, kTrueBg, kTrueBa);
+  ImuGapNoise gap = TestGapNoise();
+  gap.accel_noise_density = 0.0;
+  const Status s = ImuPreintegration::Create(imu, 0.2, 0.8, ImuNoise(), kTrueBg, kTrueBa, gap).status();
+  EXPECT_THAT(s.message(), HasSubstr("accel_noise_density"));
+}
+
 class ImuPreintegrationBadInput : public ::testing::Test {
  protected:
   Status CreateStatus(const std::vector<ImuSample>& samples, double t_begin = 0.2, double t_end = 0.8,

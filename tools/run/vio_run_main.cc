@@ -13,16 +13,23 @@
 //                                    CSV has EuRoC's 17 groundtruth columns (p, q wxyz, v, bg, ba)
 //   trajectory_aligned.tum           the same, SE(3)-aligned to the groundtruth (when present)
 //   calibration.csv                  t, td_ms, q_b_c (xyzw), p_b_c per tracked frame
-//   timing.csv                       per frame: stage and wall-clock ms of each stage
+//   timing.csv                       per frame: stage and wall-clock ms of each stage, and the
+//                                    pipeline thread's processor time for the frame (cpu_ms)
 //   summary.json                     init time, resets, final calibration, speed (x real time of the
 //                                    whole run, and of the pipeline alone without image decoding;
 //                                    image_read_ms_mean: the pipeline thread's wait for each image),
-//                                    peak memory (also after each minute of data), and with
+//                                    memory (peak, and per minute of data: peak and current RSS,
+//                                    per-frame wall and processor time), faults (every input
+//                                    problem counted by kind: rejected IMU rows and samples with
+//                                    reasons, missing / unreadable images, dropped frames, IMU gaps
+//                                    and those bridged, frames without features, rejections by
+//                                    stage, resets and world-frame continuations), and with
 //                                    groundtruth ATE/RPE and calibration errors
 // Truth for the calibration errors: the simulator's truth.yaml (time shifts by vio_timeshift
 // followed) when present, else cam0/sensor.yaml; --time_shift_ms moves its td by -X ms.
-// After an estimator reset the pipeline re-initializes in a new world frame, so each tracking
-// segment is evaluated on its own; the top-level figures are those of the longest segment.
+// After an estimator reset the pipeline re-initializes; the top-level evaluation is that of the
+// longest tracking segment, `evaluation_whole_run` that of the whole trajectory under one
+// alignment (the pipeline continues the previous world frame after a reset, RecoveryOptions).
 
 #include <algorithm>
 #include <chrono>
@@ -76,6 +83,16 @@ constexpr double kTdConvergedMs = 1.0;
 struct FrameRow {
   vio::TimestampNs t_cam_ns = 0;
   vio::PipelineFrameOutput output;
+  double cpu_ms = 0.0;  ///< the pipeline thread's processor time for the frame
+};
+
+/// Per minute of camera data: memory and per-frame time (wall and processor).
+struct MinuteStats {
+  double peak_rss_mb = 0.0;
+  double rss_mb = 0.0;
+  int frames = 0;
+  double frame_ms_mean = 0.0;
+  double frame_cpu_ms_mean = 0.0;
 };
 
 /// A stretch of tracking between two (re-)initializations; its poses share one world frame.
@@ -119,13 +136,14 @@ Status WriteCalibrationCsv(const std::string& path, const std::vector<Segment>& 
 Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows) {
   std::ofstream out(path);
   if (!out) return Status::Error(path + ": cannot open for writing");
-  out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms\n";
+  out << "#t_cam_ns,stage,features,frontend_ms,initializer_ms,estimator_ms,solve_ms,marginalization_ms,total_ms,"
+         "cpu_ms\n";
   for (const FrameRow& r : rows) {
     const vio::PipelineFrameOutput& o = r.output;
     const bool solved = o.stage == vio::PipelineStage::kTracking && o.estimate;
     out << r.t_cam_ns << ',' << vio::ToString(o.stage) << ',' << o.num_features << ',' << o.times.frontend_ms << ','
         << o.times.initializer_ms << ',' << o.times.estimator_ms << ',' << (solved ? o.estimate->solve_ms : 0.0) << ','
-        << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << '\n';
+        << (solved ? o.estimate->marginalization_ms : 0.0) << ',' << o.times.total_ms << ',' << r.cpu_ms << '\n';
   }
   if (!out) return Status::Error(path + ": write failed");
   return Status::Ok();
@@ -136,8 +154,8 @@ class RunRecorder {
  public:
   RunRecorder(vio::TimestampNs origin_ns, Clock::time_point start) : origin_ns_(origin_ns), start_(start) {}
 
-  void Add(const vio::PipelineFrameOutput& o) {
-    rows_.push_back({origin_ns_ + vio::SecondsToNs(o.t_cam), o});
+  void Add(const vio::PipelineFrameOutput& o, double cpu_ms) {
+    rows_.push_back({origin_ns_ + vio::SecondsToNs(o.t_cam), o, cpu_ms});
     if (!first_t_) first_t_ = o.t_cam;
     last_t_ = o.t_cam;
     if (o.stage == vio::PipelineStage::kInitializing && o.init_status != vio::InitStatus::kSucceeded) {
@@ -153,8 +171,19 @@ class RunRecorder {
     if (o.stage == vio::PipelineStage::kReset) in_segment_ = false;
     ++frames_since_progress_;
     if (o.t_cam >= next_progress_t_) LogProgress(o);
-    while (o.t_cam - *first_t_ >= 60.0 * (peak_rss_mb_by_minute_.size() + 1)) {
-      peak_rss_mb_by_minute_.push_back(vio::io::PeakRssMb());
+    minute_wall_ms_ += o.times.total_ms;
+    minute_cpu_ms_ += cpu_ms;
+    ++minute_frames_;
+    while (o.t_cam - *first_t_ >= 60.0 * (minutes_.size() + 1)) {
+      MinuteStats m;
+      m.peak_rss_mb = vio::io::PeakRssMb();
+      m.rss_mb = vio::io::CurrentRssMb();
+      m.frames = minute_frames_;
+      m.frame_ms_mean = minute_frames_ > 0 ? minute_wall_ms_ / minute_frames_ : NAN;
+      m.frame_cpu_ms_mean = minute_frames_ > 0 ? minute_cpu_ms_ / minute_frames_ : NAN;
+      minutes_.push_back(m);
+      minute_wall_ms_ = minute_cpu_ms_ = 0.0;
+      minute_frames_ = 0;
     }
   }
 
@@ -166,8 +195,8 @@ class RunRecorder {
   std::optional<double> init_wall_s() const { return init_wall_s_; }
   const std::string& last_init_reason() const { return last_init_reason_; }
   const std::string& last_init_message() const { return last_init_message_; }
-  /// Peak RSS (MiB) when each whole minute of camera data had been processed.
-  const std::vector<double>& peak_rss_mb_by_minute() const { return peak_rss_mb_by_minute_; }
+  /// Memory and frame times of each whole minute of camera data.
+  const std::vector<MinuteStats>& minutes() const { return minutes_; }
   /// Frames spent initializing, by the initializer's reason after each ("none": no attempt failed).
   const std::map<std::string, int>& init_reason_frames() const { return init_reason_frames_; }
 
@@ -232,25 +261,53 @@ class RunRecorder {
   std::string last_init_reason_ = "none";
   std::string last_init_message_;
   std::map<std::string, int> init_reason_frames_;
-  std::vector<double> peak_rss_mb_by_minute_;
+  std::vector<MinuteStats> minutes_;
+  double minute_wall_ms_ = 0.0;
+  double minute_cpu_ms_ = 0.0;
+  int minute_frames_ = 0;
   double next_progress_t_ = -1e300;
   int frames_since_progress_ = 0;
   double last_progress_wall_ = 0.0;
 };
 
-/// The pipeline as the dataset player's consumer; its outputs go to the recorder as they come.
+/// The pipeline as the dataset player's consumer; its outputs go to the recorder as they come,
+/// each with the processor time its thread spent in the pipeline since the previous outputs
+/// (shared evenly when one measurement released several frames).
 class PipelineConsumer : public vio::io::PlaybackConsumer {
  public:
   PipelineConsumer(vio::VioPipeline* pipeline, RunRecorder* recorder) : pipeline_(pipeline), recorder_(recorder) {}
-  Status AddImu(const vio::ImuSample& sample) override { return pipeline_->AddImu(sample); }
-  Status AddImage(double t_cam, const cv::Mat& image) override { return pipeline_->AddImage(t_cam, image); }
+  Status AddImu(const vio::ImuSample& sample) override {
+    return Timed([&] { return pipeline_->AddImu(sample); });
+  }
+  Status AddImage(double t_cam, const cv::Mat& image) override {
+    return Timed([&] { return pipeline_->AddImage(t_cam, image); });
+  }
+  void Flush() {
+    Timed([&] {
+      pipeline_->Flush();
+      return Status::Ok();
+    });
+    AfterMeasurement();
+  }
   void AfterMeasurement() override {
-    for (const vio::PipelineFrameOutput& o : pipeline_->TakeOutputs()) recorder_->Add(o);
+    const std::vector<vio::PipelineFrameOutput> outputs = pipeline_->TakeOutputs();
+    if (outputs.empty()) return;
+    for (const vio::PipelineFrameOutput& o : outputs) recorder_->Add(o, cpu_ms_ / outputs.size());
+    cpu_ms_ = 0.0;
   }
 
  private:
+  template <typename Call>
+  Status Timed(Call call) {
+    const double start = vio::io::ThreadCpuMs();
+    Status s = call();
+    cpu_ms_ += vio::io::ThreadCpuMs() - start;
+    return s;
+  }
+
   vio::VioPipeline* pipeline_;
   RunRecorder* recorder_;
+  double cpu_ms_ = 0.0;
 };
 
 /// The segment with the most poses; nullptr when nothing was tracked.
@@ -336,6 +393,83 @@ vio::io::Json CalibrationErrorJson(const Segment& segment, const vio::sim::Camer
   return json;
 }
 
+/// Image stamps missing from camera 0's stream: each interval longer than 1.5 median periods
+/// holds round(interval / period) - 1 frames that never came (dropped, or listed without a file).
+int DroppedFrames(const std::vector<vio::io::ImageRecord>& images) {
+  if (images.size() < 3) return 0;
+  std::vector<double> steps;
+  for (size_t i = 1; i < images.size(); ++i) steps.push_back(static_cast<double>(images[i].t_ns - images[i - 1].t_ns));
+  const double period = vio::Percentile(steps, 0.5);
+  int dropped = 0;
+  for (double step : steps) {
+    if (step > 1.5 * period) dropped += static_cast<int>(std::lround(step / period)) - 1;
+  }
+  return dropped;
+}
+
+/// What a rejected frame's message says first: the stage that refused it ("frontend", "estimator", ...).
+std::string RejectionKind(const std::string& message) {
+  const size_t colon = message.find(':');
+  return colon == std::string::npos ? message.substr(0, 40) : message.substr(0, colon);
+}
+
+/// Every input problem, counted by kind.
+vio::io::Json FaultsJson(const vio::io::EurocDataset& dataset, const vio::io::PlaybackStats& played,
+                         const vio::PipelineStats& stats, const std::vector<FrameRow>& rows) {
+  vio::io::Json read = vio::io::Json::Object();
+  for (const auto& [key, count] : dataset.report().counts) read.Set(key, count);
+  vio::io::Json imu = vio::io::Json::Object();
+  imu.Set("rejected", stats.imu_rejected)
+      .Set("rejected_non_finite", stats.imu_rejected_non_finite)
+      .Set("rejected_out_of_order", stats.imu_rejected_out_of_order)
+      .Set("rejected_saturated", stats.imu_rejected_saturated)
+      .Set("gaps", stats.imu_gaps)
+      .Set("gaps_bridged", stats.imu_gaps_bridged)
+      .Set("longest_gap_s", stats.longest_imu_gap_s);
+  int without_features = 0;
+  std::map<std::string, int> rejected;
+  for (const FrameRow& r : rows) {
+    if (r.output.stage == vio::PipelineStage::kRejected) ++rejected[RejectionKind(r.output.message)];
+    if (r.output.stage != vio::PipelineStage::kRejected && r.output.num_features == 0) ++without_features;
+  }
+  vio::io::Json rejected_json = vio::io::Json::Object();
+  for (const auto& [kind, count] : rejected) rejected_json.Set(kind, count);
+  vio::io::Json frames = vio::io::Json::Object();
+  frames
+      .Set("images_listed_missing",
+           dataset.report().counts.count("cam0/image_missing") ? dataset.report().counts.at("cam0/image_missing") : 0)
+      .Set("images_unreadable", played.images_unreadable)
+      .Set("dropped", DroppedFrames(dataset.images(0)))
+      .Set("refused", played.frames_refused)
+      .Set("without_features", without_features)
+      .Set("rejected_by_stage", std::move(rejected_json));
+  vio::io::Json json = vio::io::Json::Object();
+  json.Set("rows_skipped_by_reason", std::move(read))
+      .Set("imu", std::move(imu))
+      .Set("frames", std::move(frames))
+      .Set("resets", stats.resets)
+      .Set("world_frame_continuations", stats.world_frame_continuations);
+  return json;
+}
+
+vio::io::Trajectory GroundTruthPoses(const vio::io::EurocDataset& dataset) {
+  vio::io::Trajectory groundtruth;
+  for (const vio::io::GroundTruthRecord& g : dataset.groundtruth()) {
+    groundtruth.push_back({g.t_ns, vio::Pose(g.q_w_b, g.p_w_b)});
+  }
+  return groundtruth;
+}
+
+/// ATE/RPE of the whole written trajectory under one alignment.
+vio::io::Json WholeRunEvaluation(const vio::io::EurocDataset& dataset, const vio::io::Trajectory& trajectory) {
+  const StatusOr<vio::eval::EvaluationResult> result =
+      vio::eval::EvaluateTrajectory(GroundTruthPoses(dataset), trajectory, vio::eval::EvaluationOptions());
+  if (result.ok()) return vio::eval::ToJson(*result);
+  vio::io::Json error = vio::io::Json::Object();
+  error.Set("error", result.status().message());
+  return error;
+}
+
 Status Run() {
   if (FLAGS_dataset.empty() || FLAGS_out.empty()) return Status::Error("--dataset and --out are required");
   if (!std::isfinite(FLAGS_time_shift_ms)) return Status::Error("--time_shift_ms must be finite");
@@ -382,8 +516,7 @@ Status Run() {
   PipelineConsumer consumer(&*pipeline, &recorder);
   const StatusOr<vio::io::PlaybackStats> played = player->Play(&consumer);
   if (!played.ok()) return played.status();
-  pipeline->Flush();
-  consumer.AfterMeasurement();
+  consumer.Flush();
   const double wall_s = WallSeconds(start);
 
   // Files.
@@ -430,9 +563,19 @@ Status Run() {
       .Set("pipeline_s", pipeline_s)
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
 
+  std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
+  for (const MinuteStats& m : recorder.minutes()) {
+    peak_by_minute.push_back(m.peak_rss_mb);
+    rss_by_minute.push_back(m.rss_mb);
+    frame_ms_by_minute.push_back(m.frame_ms_mean);
+    frame_cpu_ms_by_minute.push_back(m.frame_cpu_ms_mean);
+  }
   vio::io::Json memory = vio::io::Json::Object();
   memory.Set("peak_rss_mb", vio::io::PeakRssMb())
-      .Set("peak_rss_mb_by_data_minute", vio::io::Json::Array(recorder.peak_rss_mb_by_minute()));
+      .Set("peak_rss_mb_by_data_minute", vio::io::Json::Array(peak_by_minute))
+      .Set("rss_mb_by_data_minute", vio::io::Json::Array(rss_by_minute));
+  speed.Set("frame_ms_mean_by_data_minute", vio::io::Json::Array(frame_ms_by_minute))
+      .Set("frame_cpu_ms_mean_by_data_minute", vio::io::Json::Array(frame_cpu_ms_by_minute));
 
   vio::io::Json summary = vio::io::Json::Object();
   summary.Set("dataset", FLAGS_dataset)
@@ -450,6 +593,7 @@ Status Run() {
       .Set("resets", stats.resets)
       .Set("initializer_restarts", stats.initializer_restarts)
       .Set("segments", static_cast<int>(segments.size()))
+      .Set("faults", FaultsJson(*dataset, *played, stats, recorder.rows()))
       .Set("speed", std::move(speed))
       .Set("memory", std::move(memory))
       .Set("truth", TruthJson(*truth));
@@ -462,11 +606,8 @@ Status Run() {
 
   vio::io::Json evaluation;
   if (!dataset->groundtruth().empty() && longest != nullptr) {
-    vio::io::Trajectory groundtruth;
-    for (const vio::io::GroundTruthRecord& g : dataset->groundtruth())
-      groundtruth.push_back({g.t_ns, vio::Pose(g.q_w_b, g.p_w_b)});
     const StatusOr<vio::eval::EvaluationResult> result =
-        vio::eval::EvaluateTrajectory(groundtruth, longest->poses, vio::eval::EvaluationOptions());
+        vio::eval::EvaluateTrajectory(GroundTruthPoses(*dataset), longest->poses, vio::eval::EvaluationOptions());
     if (result.ok()) {
       evaluation = vio::eval::ToJson(*result);
       evaluation.Set("segment_poses", static_cast<int>(longest->poses.size()));
@@ -482,6 +623,9 @@ Status Run() {
     }
   }
   summary.Set("evaluation", std::move(evaluation));
+  summary.Set("evaluation_whole_run", dataset->groundtruth().empty() || trajectory.empty()
+                                          ? vio::io::Json()
+                                          : WholeRunEvaluation(*dataset, trajectory));
   if (Status s = vio::io::WriteJsonFile((out_dir / "summary.json").string(), summary); !s.ok()) return s;
   std::printf("%s\n", summary.Dump().c_str());
   return Status::Ok();

@@ -184,12 +184,53 @@ void PropagateCovariance(const MidpointStep& step, const StepNoise& noise, Matri
   Pbb.diagonal() += noise.bias_step_variance;
 }
 
+// The intervals between consecutive samples longer than `min_interval_s`, clipped to [t_begin, t_end].
+std::vector<std::pair<double, double>> FindGaps(const std::vector<ImuSample>& samples, double t_begin, double t_end,
+                                                double min_interval_s) {
+  std::vector<std::pair<double, double>> gaps;
+  for (size_t i = 1; i < samples.size(); ++i) {
+    if (!(samples[i].t - samples[i - 1].t > min_interval_s)) continue;
+    const double begin = std::max(samples[i - 1].t, t_begin), end = std::min(samples[i].t, t_end);
+    if (end > begin) gaps.emplace_back(begin, end);
+  }
+  return gaps;
+}
+
+// Whether the step [t0, t1] lies inside one of `gaps`: a step never straddles a gap's end, since
+// every input sample is a step boundary.
+bool InsideGap(const std::vector<std::pair<double, double>>& gaps, double t0, double t1) {
+  for (const auto& [begin, end] : gaps) {
+    if (t0 >= begin - kTimeTolerance && t1 <= end + kTimeTolerance) return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+Status ImuGapNoise::Validate() const {
+  if (std::isinf(min_interval_s) && min_interval_s > 0.0) return Status::Ok();
+  if (!(std::isfinite(min_interval_s) && min_interval_s > 0.0)) {
+    return Status::Error("gap noise: min_interval_s must be > 0");
+  }
+  if (!(std::isfinite(gyro_noise_density) && gyro_noise_density > 0.0)) {
+    return Status::Error("gap noise: gyro_noise_density must be finite and > 0");
+  }
+  if (!(std::isfinite(accel_noise_density) && accel_noise_density > 0.0)) {
+    return Status::Error("gap noise: accel_noise_density must be finite and > 0");
+  }
+  return Status::Ok();
+}
+
+bool ImuGapNoise::operator==(const ImuGapNoise& other) const {
+  return min_interval_s == other.min_interval_s && gyro_noise_density == other.gyro_noise_density &&
+         accel_noise_density == other.accel_noise_density;
+}
 
 StatusOr<ImuPreintegration> ImuPreintegration::Create(const std::vector<ImuSample>& samples, double t_begin,
                                                       double t_end, const ImuNoise& noise, const Eigen::Vector3d& bg,
-                                                      const Eigen::Vector3d& ba) {
+                                                      const Eigen::Vector3d& ba, const ImuGapNoise& gap_noise) {
   if (const Status s = noise.Validate(); !s.ok()) return Status::Error("IMU preintegration noise: " + s.message());
+  if (const Status s = gap_noise.Validate(); !s.ok()) return Status::Error("IMU preintegration: " + s.message());
   if (!bg.allFinite() || !ba.allFinite()) {
     return Status::Error("IMU preintegration: linearization biases are not finite");
   }
@@ -200,6 +241,8 @@ StatusOr<ImuPreintegration> ImuPreintegration::Create(const std::vector<ImuSampl
   result.t_begin_ = t_begin;
   result.t_end_ = t_end;
   result.noise_ = noise;
+  result.gap_noise_ = gap_noise;
+  result.gaps_ = FindGaps(samples, t_begin, t_end, gap_noise.min_interval_s);
   result.samples_ = SelectSamples(samples, t_begin, t_end);
   result.bg_ = bg;
   result.ba_ = ba;
@@ -213,6 +256,9 @@ void ImuPreintegration::Integrate() {
   delta_p_.setZero();
   covariance_.setZero();
   Matrix96d bias_jacobian = Matrix96d::Zero();
+  ImuNoise across_gap = noise_;
+  across_gap.gyro_noise_density = gap_noise_.gyro_noise_density;
+  across_gap.accel_noise_density = gap_noise_.accel_noise_density;
 
   for (size_t k = 0; k + 1 < samples_.size(); ++k) {
     const ImuSample& s0 = samples_[k];
@@ -222,7 +268,8 @@ void ImuPreintegration::Integrate() {
     delta_v_ += step.dv_increment;
     delta_q_ = (delta_q_ * step.dq_step).normalized();
 
-    PropagateCovariance(step, DiscreteNoise(noise_, s1.t - s0.t), &covariance_);
+    const bool in_gap = !gaps_.empty() && InsideGap(gaps_, s0.t, s1.t);
+    PropagateCovariance(step, DiscreteNoise(in_gap ? across_gap : noise_, s1.t - s0.t), &covariance_);
 
     const Matrix96d next_bias_jacobian = step.A.lazyProduct(bias_jacobian) + step.B;
     bias_jacobian = next_bias_jacobian;
@@ -276,7 +323,7 @@ Status ImuPreintegration::Append(const ImuPreintegration& next) {
     return Status::Error("IMU preintegration Append: next interval starts at " + FormatTime(next.t_begin_) +
                          " but this one ends at " + FormatTime(t_end_));
   }
-  if (!SameNoiseModel(noise_, next.noise_)) {
+  if (!SameNoiseModel(noise_, next.noise_) || !(gap_noise_ == next.gap_noise_)) {
     return Status::Error("IMU preintegration Append: the next interval (from " + FormatTime(next.t_begin_) +
                          ") was integrated with another IMU noise model");
   }
@@ -284,6 +331,7 @@ Status ImuPreintegration::Append(const ImuPreintegration& next) {
   for (size_t i = 1; i < next.samples_.size(); ++i) {
     if (next.samples_[i].t > samples_.back().t) samples_.push_back(next.samples_[i]);
   }
+  gaps_.insert(gaps_.end(), next.gaps_.begin(), next.gaps_.end());
   t_end_ = next.t_end_;
   Integrate();
   return Status::Ok();

@@ -11,6 +11,7 @@
 
 #include "vio/backend/estimator.h"
 #include "vio/core/imu_buffer.h"
+#include "vio/core/preintegration.h"
 #include "vio/core/time.h"
 
 namespace vio {
@@ -45,6 +46,21 @@ EstimatorFrameOutput FromInitEstimate(const InitEstimate& estimate) {
   out.td = estimate.td;
   out.num_landmarks = static_cast<int>(estimate.points_w.size());
   return out;
+}
+
+/// The yaw rotation about the world z axis (gravity) closest to R (Frobenius norm), and its angle.
+double YawOf(const Eigen::Matrix3d& R) { return std::atan2(R(1, 0) - R(0, 1), R(0, 0) + R(1, 1)); }
+
+/// `estimate` (in world w) moved into the gravity-aligned world v by T_v_w (a yaw and a translation).
+InitEstimate TransformWorld(const InitEstimate& estimate, const Pose& T_v_w) {
+  InitEstimate moved = estimate;
+  for (KeyframeState& k : moved.keyframes) {
+    k.T_w_b = T_v_w * k.T_w_b;
+    k.v_w_b = T_v_w.q() * k.v_w_b;
+  }
+  for (auto& [id, point] : moved.points_w) point = T_v_w * point;
+  moved.q_w_c0 = T_v_w.q() * moved.q_w_c0;
+  return moved;
 }
 
 /// The backend of the pipeline: the sliding window, the one estimator there is. A second backend
@@ -107,6 +123,17 @@ struct VioPipeline::Impl {
   void CopyInitState(PipelineFrameOutput* out) const;
   void TrimImu();
   void TrimRecentFrames();
+  /// Counts and remembers a gap before `sample` (before it enters the buffer).
+  void NoteImuGap(const ImuSample& sample);
+  /// Counts the gaps the estimator has now taken up to the state at t_imu.
+  void CountBridgedGaps(double t_imu);
+  /// Starts carrying `last_good` forward (RecoveryOptions::continue_world_frame).
+  void StartCarrying(const EstimatorFrameOutput& last_good);
+  /// Carries the last good state forward to `frame`'s IMU time and remembers it there.
+  void CarryTo(const TrackedFrame& frame);
+  /// The initializer's estimate in the carried state's world, or unchanged when nothing is carried
+  /// to its keyframes; `note` says what was done.
+  InitEstimate ContinueWorldFrame(const InitEstimate& estimate, std::string* note);
 
   PipelineOptions options;
   PipelineSensors sensors;
@@ -128,6 +155,23 @@ struct VioPipeline::Impl {
   std::optional<EstimatorFrameOutput> last_estimate;
   std::vector<PipelineFrameOutput> outputs;
   PipelineStats stats;
+  /// IMU gaps seen while tracking, not yet taken by the estimator: [begin, end] IMU times.
+  std::deque<std::pair<double, double>> open_gaps;
+
+  /// The last good state before a failure, carried forward with the IMU (RecoveryOptions).
+  struct Carried {
+    double failed_t_imu = 0.0;  ///< IMU time of the last good state
+    double t_imu = 0.0;         ///< IMU time of `state`
+    NavState state;
+    Eigen::Vector3d bg = Eigen::Vector3d::Zero();
+    Eigen::Vector3d ba = Eigen::Vector3d::Zero();
+    double td = 0.0;  ///< the last good td: frames map to IMU time t_cam + td
+    /// No further propagation (RecoveryOptions::max_carry_s reached or the IMU lost).
+    bool stopped = false;
+    /// The carried state at each frame given to the initializer: camera stamp -> (IMU time, state).
+    std::deque<std::pair<double, std::pair<double, NavState>>> at_frames;
+  };
+  std::optional<Carried> carried;
 };
 
 StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const PipelineSensors& sensors) {
@@ -161,7 +205,16 @@ VioPipeline::~VioPipeline() = default;
 
 Status VioPipeline::AddImu(const ImuSample& sample) {
   Impl& p = *impl_;
-  if (Status added = p.imu.Add(sample); !added.ok()) {
+  const bool finite = std::isfinite(sample.t) && sample.gyro.allFinite() && sample.accel.allFinite();
+  Status added = finite ? p.options.imu_range.Check(sample) : Status::Ok();
+  if (!added.ok()) {
+    ++p.stats.imu_rejected_saturated;
+  } else {
+    if (finite && !p.imu.empty() && sample.t > p.imu.back().t) p.NoteImuGap(sample);
+    added = p.imu.Add(sample);
+    if (!added.ok()) ++(finite ? p.stats.imu_rejected_out_of_order : p.stats.imu_rejected_non_finite);
+  }
+  if (!added.ok()) {
     ++p.stats.imu_rejected;
     return added;
   }
@@ -275,6 +328,7 @@ void VioPipeline::Impl::BackendStep(const TrackedFrame& frame, PipelineFrameOutp
   if (tracking) {
     Track(frame, out);
   } else {
+    if (carried) CarryTo(frame);
     Initialize(frame, out);
   }
 }
@@ -336,8 +390,10 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
       later.push_back(&f);
     }
   }
+  std::string continuation;
+  const InitEstimate start_estimate = carried ? ContinueWorldFrame(estimate, &continuation) : estimate;
   estimator->Reset();
-  const Status started = estimator->Start(estimate, window, imu);
+  const Status started = estimator->Start(start_estimate, window, imu);
   if (!started.ok()) {
     out->times.estimator_ms = MsSince(start);
     out->message = "hand-over failed: " + started.message();
@@ -348,6 +404,12 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
   }
   tracking = true;
   ++stats.initializations;
+  if (!continuation.empty()) {
+    ++stats.world_frame_continuations;
+    out->message += "; " + continuation;
+    LOG(INFO) << continuation;
+  }
+  carried.reset();
   // Frames the initializer saw after its newest keyframe continue the estimator's window.
   for (const TrackedFrame* f : later) {
     if (StatusOr<EstimatorFrameOutput> r = estimator->AddFrame(*f, imu); !r.ok()) {
@@ -356,7 +418,7 @@ void VioPipeline::Impl::HandOver(PipelineFrameOutput* out) {
     }
   }
   out->times.estimator_ms = MsSince(start);
-  out->estimate = FromInitEstimate(estimate);
+  out->estimate = FromInitEstimate(start_estimate);
   last_estimate = out->estimate;
   recent_frames.clear();
   LOG(INFO) << "initialized at t_cam = " << SecondsText(newest_t) << " s after " << initializer.result().data_time_s
@@ -379,6 +441,7 @@ void VioPipeline::Impl::Track(const TrackedFrame& frame, PipelineFrameOutput* ou
   out->stage = PipelineStage::kTracking;
   out->estimate = std::move(result).value();
   last_estimate = out->estimate;
+  CountBridgedGaps(out->estimate->t_imu);
 }
 
 void VioPipeline::Impl::RecoverFromFailure(const TrackedFrame& frame, PipelineFrameOutput* out) {
@@ -389,11 +452,14 @@ void VioPipeline::Impl::RecoverFromFailure(const TrackedFrame& frame, PipelineFr
                << "); re-initializing";
   ++stats.resets;
   tracking = false;
+  open_gaps.clear();
+  if (options.recovery.continue_world_frame && last_estimate) StartCarrying(*last_estimate);
   last_estimate.reset();
   estimator->Reset();
   RestartInitializer();
   // The failed frame is the new initializer's first.
   const Clock::time_point start = Clock::now();
+  if (carried) CarryTo(frame);
   if (initializer.AddFrame(frame, imu).ok()) recent_frames.push_back(frame);
   out->times.initializer_ms = MsSince(start);
 }
@@ -433,6 +499,87 @@ void VioPipeline::Impl::TrimRecentFrames() {
   const KeyframeOptions& k = options.initializer.keyframes;
   const double span = (k.max_keyframes + 1) * k.max_interval_s;
   while (!recent_frames.empty() && recent_frames.front().t < recent_frames.back().t - span) recent_frames.pop_front();
+}
+
+void VioPipeline::Impl::NoteImuGap(const ImuSample& sample) {
+  const double gap = sample.t - imu.back().t;
+  if (!(gap > options.backend.estimator.max_imu_gap_s)) return;
+  ++stats.imu_gaps;
+  stats.longest_imu_gap_s = std::max(stats.longest_imu_gap_s, gap);
+  LOG(WARNING) << "IMU gap of " << SecondsText(gap) << " s before the sample at t = " << SecondsText(sample.t) << " s"
+               << (tracking && gap <= options.backend.estimator.max_bridged_imu_gap_s ? " (bridged)" : "");
+  if (tracking) open_gaps.emplace_back(imu.back().t, sample.t);
+}
+
+void VioPipeline::Impl::CountBridgedGaps(double t_imu) {
+  while (!open_gaps.empty() && open_gaps.front().second <= t_imu) {
+    ++stats.imu_gaps_bridged;
+    open_gaps.pop_front();
+  }
+}
+
+void VioPipeline::Impl::StartCarrying(const EstimatorFrameOutput& last_good) {
+  Carried c;
+  c.failed_t_imu = last_good.t_imu;
+  c.t_imu = last_good.t_imu;
+  c.state.q_w_b = last_good.T_w_b.q();
+  c.state.p_w_b = last_good.T_w_b.p();
+  c.state.v_w_b = last_good.v_w_b;
+  c.bg = last_good.bg;
+  c.ba = last_good.ba;
+  c.td = last_good.td;
+  carried = std::move(c);
+}
+
+void VioPipeline::Impl::CarryTo(const TrackedFrame& frame) {
+  Carried& c = *carried;
+  const double t1 = CameraToImuTime(frame.t, c.td);
+  if (c.stopped || t1 <= c.t_imu) return;
+  // The states carried so far stay usable for the alignment; later frames get none.
+  const auto stop = [&](const std::string& why) {
+    LOG(WARNING) << "the last good state (t_imu = " << SecondsText(c.failed_t_imu)
+                 << " s) is carried no further: " << why;
+    c.stopped = true;
+  };
+  if (t1 - c.failed_t_imu > options.recovery.max_carry_s) return stop("max_carry_s reached");
+  if (!imu.Covers(c.t_imu) || !imu.Covers(t1)) {
+    return stop("the IMU does not cover " + SecondsText(c.t_imu) + " to " + SecondsText(t1) + " s");
+  }
+  const StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(
+      imu.Slice(c.t_imu, t1), c.t_imu, t1, options.imu_noise_scale.Apply(sensors.imu_noise), c.bg, c.ba);
+  if (!pre.ok()) return stop(pre.status().message());
+  c.state = pre->Predict(c.state, c.bg, c.ba, GravityWorld());
+  c.t_imu = t1;
+  c.at_frames.push_back({frame.t, {t1, c.state}});
+}
+
+InitEstimate VioPipeline::Impl::ContinueWorldFrame(const InitEstimate& estimate, std::string* note) {
+  const Carried& c = *carried;
+  // The oldest keyframe with a carried state: the least dead reckoning since the last good state.
+  for (const KeyframeState& keyframe : estimate.keyframes) {
+    const auto at = std::find_if(c.at_frames.begin(), c.at_frames.end(), [&](const auto& entry) {
+      return std::abs(entry.first - keyframe.t_cam) < kSameStampTolerance;
+    });
+    if (at == c.at_frames.end()) continue;
+    const auto& [t_imu, state] = at->second;
+    // The keyframe's state is at its own td's IMU time; the carried one moves there by its velocity.
+    const double dt = CameraToImuTime(keyframe.t_cam, estimate.td) - t_imu;
+    const Eigen::Vector3d p_old = state.p_w_b + state.v_w_b * dt;
+    const double yaw = YawOf(state.q_w_b.toRotationMatrix() * keyframe.T_w_b.q().toRotationMatrix().transpose());
+    const Eigen::Quaterniond q_old_new(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+    const Pose T_old_new(q_old_new, p_old - q_old_new * keyframe.T_w_b.p());
+    char text[256];
+    std::snprintf(text, sizeof(text),
+                  "continues the world frame of the state at t_imu = %.6f s: keyframe at t_cam = %.6f s aligned to "
+                  "it after %.2f s of IMU dead reckoning (yaw %.2f deg, shift %.3f m)",
+                  c.failed_t_imu, keyframe.t_cam, t_imu - c.failed_t_imu, yaw * 180.0 / M_PI, T_old_new.p().norm());
+    *note = text;
+    return TransformWorld(estimate, T_old_new);
+  }
+  *note = "";
+  LOG(WARNING) << "no keyframe of the new estimate has a carried state (the oldest is more than max_carry_s after "
+                  "the last good state); a new world frame starts";
+  return estimate;
 }
 
 }  // namespace vio

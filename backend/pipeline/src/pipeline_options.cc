@@ -25,11 +25,42 @@ Status ImuNoiseScale::Validate() const {
   return Status::Ok();
 }
 
+Status ImuRange::Check(const ImuSample& sample) const {
+  for (int axis = 0; axis < 3; ++axis) {
+    if (gyro_rad_s > 0.0 && std::abs(sample.gyro[axis]) >= gyro_rad_s) {
+      return Status::Error("IMU sample at t = " + std::to_string(sample.t) + " s: saturated gyro (axis " +
+                           std::to_string(axis) + ": " + std::to_string(sample.gyro[axis]) + " rad/s, range " +
+                           std::to_string(gyro_rad_s) + ")");
+    }
+    if (accel_m_s2 > 0.0 && std::abs(sample.accel[axis]) >= accel_m_s2) {
+      return Status::Error("IMU sample at t = " + std::to_string(sample.t) + " s: saturated accel (axis " +
+                           std::to_string(axis) + ": " + std::to_string(sample.accel[axis]) + " m/s^2, range " +
+                           std::to_string(accel_m_s2) + ")");
+    }
+  }
+  return Status::Ok();
+}
+
+Status ImuRange::Validate() const {
+  if (!(std::isfinite(gyro_rad_s) && gyro_rad_s >= 0.0))
+    return Status::Error("gyro_range_rad_s: must be finite and >= 0");
+  if (!(std::isfinite(accel_m_s2) && accel_m_s2 >= 0.0))
+    return Status::Error("accel_range_m_s2: must be finite and >= 0");
+  return Status::Ok();
+}
+
+Status RecoveryOptions::Validate() const {
+  if (!(std::isfinite(max_carry_s) && max_carry_s > 0.0)) return Status::Error("max_carry_s: must be finite and > 0");
+  return Status::Ok();
+}
+
 Status PipelineOptions::Validate() const {
   if (Status s = frontend.Validate(); !s.ok()) return Status::Error("frontend: " + s.message());
   if (Status s = initializer.Validate(); !s.ok()) return Status::Error("initializer: " + s.message());
   if (Status s = backend.Validate(); !s.ok()) return Status::Error("backend: " + s.message());
   if (Status s = imu_noise_scale.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
+  if (Status s = imu_range.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
+  if (Status s = recovery.Validate(); !s.ok()) return Status::Error("recovery: " + s.message());
   return Status::Ok();
 }
 

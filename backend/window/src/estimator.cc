@@ -20,6 +20,9 @@ using estimator_internal::FrameState;
 
 // Two camera stamps closer than this (s) name the same frame (Start() matching).
 constexpr double kSameStampTolerance = 1e-6;
+// A gap of exactly max_bridged_imu_gap_s is bridged although its length, a difference of stamps
+// converted from int64 ns, may exceed the bound by rounding (s).
+constexpr double kGapTolerance = 1e-6;
 
 double MsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -178,8 +181,8 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
     state->num_features = static_cast<int>(matched[k]->features.size());
     if (k > 0) {
       const double t0 = frames.back()->t_imu();
-      StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(imu.Slice(t0, state->t_imu()), t0, state->t_imu(),
-                                                                  sensors.imu_noise, estimate.bg, estimate.ba);
+      StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(
+          imu.Slice(t0, state->t_imu()), t0, state->t_imu(), sensors.imu_noise, estimate.bg, estimate.ba, GapNoise());
       if (!pre.ok()) {
         frames.clear();
         return Status::Error("estimator Start(): " + pre.status().message());
@@ -211,6 +214,14 @@ Status SlidingWindowEstimator::Impl::Start(const InitEstimate& estimate, const s
   status = EstimatorStatus::kTracking;
   PropagateFromNewest(imu);
   return Status::Ok();
+}
+
+ImuGapNoise SlidingWindowEstimator::Impl::GapNoise() const {
+  ImuGapNoise gap;
+  gap.min_interval_s = opts().max_imu_gap_s;
+  gap.gyro_noise_density = opts().imu_gap_gyro_noise_density;
+  gap.accel_noise_density = opts().imu_gap_accel_noise_density;
+  return gap;
 }
 
 StatusOr<std::shared_ptr<const LinearPrior>> SlidingWindowEstimator::Impl::CalibrationPrior(
@@ -320,11 +331,13 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
                              (imu.empty() ? std::string("none") : Seconds(imu.back().t)) + "); retry later",
                          StatusCode::kUnavailable);
   }
-  if (const double gap = imu.LongestGap(last.t_imu(), t_imu); gap > opts().max_imu_gap_s) {
-    return Fail(EstimatorFailure::kImuGap, "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t));
+  if (const double gap = imu.LongestGap(last.t_imu(), t_imu); gap > opts().max_bridged_imu_gap_s + kGapTolerance) {
+    return Fail(EstimatorFailure::kImuGap,
+                "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t) +
+                    " (bridged up to max_bridged_imu_gap_s = " + Seconds(opts().max_bridged_imu_gap_s) + ")");
   }
   StatusOr<ImuPreintegration> pre = ImuPreintegration::Create(imu.Slice(last.t_imu(), t_imu), last.t_imu(), t_imu,
-                                                              sensors.imu_noise, last.bg(), last.ba());
+                                                              sensors.imu_noise, last.bg(), last.ba(), GapNoise());
   if (!pre.ok()) return Status::Error("estimator AddFrame(): " + pre.status().message());
 
   auto state = std::make_unique<FrameState>();

@@ -56,6 +56,9 @@ struct SlidingWindowEstimator::Impl {
   Status Fail(EstimatorFailure reason, const std::string& message);
   /// Gyro reading at time t (interpolated; `imu` must cover t).
   static Eigen::Vector3d GyroAt(const ImuBuffer& imu, double t);
+  /// How every preintegration of the window integrates IMU gaps (EstimatorOptions::max_imu_gap_s
+  /// and the imu_gap densities); one model for all, so that intervals can be merged.
+  ImuGapNoise GapNoise() const;
   /// The prior on T_b_c and td from the initializer's covariances (none when they are all zero).
   StatusOr<std::shared_ptr<const LinearPrior>> CalibrationPrior(const InitEstimate& estimate);
   /// propagated() from the newest state through the samples of `imu` after it.

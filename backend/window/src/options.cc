@@ -86,12 +86,18 @@ Status EstimatorOptions::Validate() const {
            Positive("max_rotation_jump_deg", max_rotation_jump_deg),
            Positive("max_velocity_jump_m_s", max_velocity_jump_m_s),
            Positive("max_imu_gap_s", max_imu_gap_s),
+           Positive("max_bridged_imu_gap_s", max_bridged_imu_gap_s),
+           Positive("imu_gap_gyro_noise_density", imu_gap_gyro_noise_density),
+           Positive("imu_gap_accel_noise_density", imu_gap_accel_noise_density),
        }) {
     if (!s.ok()) return s;
   }
   if (min_observations > window_size + 1) {
     return Status::Error("estimator.min_observations must be <= window_size + 1, got " +
                          std::to_string(min_observations));
+  }
+  if (max_bridged_imu_gap_s < max_imu_gap_s) {
+    return Status::Error("estimator.max_bridged_imu_gap_s must be >= max_imu_gap_s");
   }
   if (max_depth_m <= min_depth_m) return Status::Error("estimator.max_depth_m must be > min_depth_m");
   if (min_triangulation_angle_deg >= 90.0) return Status::Error("estimator.min_triangulation_angle_deg must be < 90");

@@ -32,8 +32,11 @@ namespace {
 
 constexpr double kTrueTd = 0.03;  // s: images exposed 30 ms after their stamps
 
-sim::SimulatedSequence MakeSequence() {
+/// `laps` laps of the circle, 20 s each.
+sim::SimulatedSequence MakeSequence(int laps = 1) {
   sim::Scenario scenario = sim::HuangCircleScenario(kTrueTd, /*seed=*/7);
+  scenario.trajectory.circle.laps = laps;
+  scenario.trajectory.circle.duration_s = 20.0 * laps;
   // What the KLT frontend delivers on rendered images (FrontendOptions::max_features, ~0.3 px
   // error), not the paper's 500 features with 1 px.
   scenario.features.max_per_frame = 150;
@@ -77,8 +80,8 @@ struct Faults {
 
 /// Feeds camera 0 and the IMU in stamp order (as a driver delivers them) up to `end_s`.
 RunResult RunPipeline(const sim::SimulatedSequence& seq, const std::vector<TrackedFrame>& frames, double end_s,
-                      const Faults& faults = Faults()) {
-  StatusOr<VioPipeline> pipeline = VioPipeline::Create(TestOptions(), TrueSensors(seq));
+                      const Faults& faults = Faults(), const PipelineOptions& options = TestOptions()) {
+  StatusOr<VioPipeline> pipeline = VioPipeline::Create(options, TrueSensors(seq));
   CHECK(pipeline.ok()) << pipeline.status().message();
   const std::vector<ImuSample> imu = seq.ImuSamples();
   RunResult run;
@@ -107,21 +110,31 @@ RunResult RunPipeline(const sim::SimulatedSequence& seq, const std::vector<Track
   return run;
 }
 
-/// SE(3)-aligned ATE of the tracked states (those with an estimate) after the last hand-over.
-double AteRmse(const sim::SimulatedSequence& seq, const RunResult& run) {
+/// SE(3)-aligned ATE of `estimate`.
+double AteRmse(const sim::SimulatedSequence& seq, const io::Trajectory& estimate) {
   io::Trajectory groundtruth;
   for (const io::GroundTruthRecord& g : seq.groundtruth) groundtruth.push_back({g.t_ns, Pose(g.q_w_b, g.p_w_b)});
-  io::Trajectory estimate;
-  for (const PipelineFrameOutput& o : run.outputs) {
-    if (o.stage == PipelineStage::kReset) estimate.clear();
-    if (o.estimate) estimate.push_back({seq.ToNs(o.estimate->t_imu), o.estimate->T_w_b});
-  }
   StatusOr<eval::EvaluationResult> result = eval::EvaluateTrajectory(groundtruth, estimate, eval::EvaluationOptions());
   if (!result.ok()) {
     ADD_FAILURE() << result.status().message();
     return std::numeric_limits<double>::infinity();
   }
   return result->ate.translation_m.rmse;
+}
+
+/// The tracked states (those with an estimate) of each stretch between resets.
+std::vector<io::Trajectory> Segments(const sim::SimulatedSequence& seq, const RunResult& run) {
+  std::vector<io::Trajectory> segments(1);
+  for (const PipelineFrameOutput& o : run.outputs) {
+    if (o.stage == PipelineStage::kReset) segments.emplace_back();
+    if (o.estimate) segments.back().push_back({seq.ToNs(o.estimate->t_imu), o.estimate->T_w_b});
+  }
+  return segments;
+}
+
+/// SE(3)-aligned ATE of the tracked states after the last hand-over.
+double AteRmse(const sim::SimulatedSequence& seq, const RunResult& run) {
+  return AteRmse(seq, Segments(seq, run).back());
 }
 
 const PipelineFrameOutput* LastTracked(const RunResult& run) {
@@ -330,11 +343,12 @@ TEST_F(PipelineTest, BadInputWhileInitializingIsReported) {
   EXPECT_EQ(run.stats.frames_rejected, 0);
 }
 
-// A frame without features, NaN samples, then an IMU gap longer than a frame period.
+// A frame without features, NaN samples, then an IMU gap longer than the estimator bridges.
 TEST_F(PipelineTest, BadInputWhileTrackingIsReportedAndRecoveredFrom) {
   const double handover_t = HandoverTime(CleanRun());
   ASSERT_GT(handover_t, 0.0) << "the clean run never initialized";
-  const double gap_begin = handover_t + 2.0, gap_end = gap_begin + 0.5;
+  const double gap_begin = handover_t + 2.0, gap_end = gap_begin + 0.8;
+  ASSERT_GT(gap_end - gap_begin, TestOptions().backend.estimator.max_bridged_imu_gap_s);
   Faults faults = EmptyFrameAndNanImu(handover_t + 1.0, handover_t + 1.5);
   faults.drop_imu = [&](const ImuSample& s) { return s.t > gap_begin && s.t < gap_end; };
   const RunResult run = RunPipeline(*sequence_, *frames_, gap_end + 1.0, faults);
@@ -354,9 +368,104 @@ TEST_F(PipelineTest, BadInputWhileTrackingIsReportedAndRecoveredFrom) {
   EXPECT_GE(reset->t_cam, gap_begin);
   EXPECT_LE(reset->t_cam, gap_end + 0.1);
   EXPECT_EQ(run.stats.resets, 1);
+  EXPECT_EQ(run.stats.imu_gaps, 1);
+  EXPECT_EQ(run.stats.imu_gaps_bridged, 0);
+  EXPECT_NEAR(run.stats.longest_imu_gap_s, gap_end - gap_begin, 0.011);
   for (auto it = std::next(reset); it != run.outputs.end(); ++it) {
     EXPECT_EQ(it->stage, PipelineStage::kInitializing) << it->t_cam << " s: " << it->message;
   }
+}
+
+/// The stamps of the two samples around a gap of `length` (s; at most that, on the IMU's grid)
+/// that starts at the last sample at or before t: drop the samples strictly between them.
+std::pair<double, double> ImuGapAt(const sim::SimulatedSequence& seq, double t, double length) {
+  double before = -1.0, after = -1.0;
+  for (const ImuSample& s : seq.ImuSamples()) {
+    if (s.t <= t) before = s.t;
+    if (before >= 0.0 && s.t <= before + length + 1e-9) after = s.t;
+  }
+  return {before, after};
+}
+
+// Gaps of 305 ms and 500 ms while tracking: bridged (the IMU factor across each weak, vision
+// carrying the state), no reset, and the accuracy of the clean run.
+TEST_F(PipelineTest, ImuGapsUpToHalfASecondAreBridgedWithoutAReset) {
+  const double handover_t = HandoverTime(CleanRun());
+  ASSERT_GT(handover_t, 0.0) << "the clean run never initialized";
+  const std::vector<std::pair<double, double>> gaps = {ImuGapAt(*sequence_, handover_t + 2.0, 0.305),
+                                                       ImuGapAt(*sequence_, handover_t + 5.0, 0.5)};
+  Faults faults;
+  faults.drop_imu = [&](const ImuSample& s) {
+    return std::any_of(gaps.begin(), gaps.end(), [&](const auto& g) { return s.t > g.first && s.t < g.second; });
+  };
+  const RunResult run = RunPipeline(*sequence_, *frames_, kEndS, faults);
+  const double ate = AteRmse(*sequence_, run), clean_ate = AteRmse(*sequence_, CleanRun());
+  std::printf(
+      "IMU gaps of 305 and 500 ms: %d resets, %d of %d gaps bridged (longest %.3f s), ATE %.4f m (clean %.4f m)\n",
+      run.stats.resets, run.stats.imu_gaps_bridged, run.stats.imu_gaps, run.stats.longest_imu_gap_s, ate, clean_ate);
+  EXPECT_EQ(run.stats.resets, 0);
+  EXPECT_EQ(run.stats.imu_gaps, 2);
+  EXPECT_EQ(run.stats.imu_gaps_bridged, 2);
+  EXPECT_NEAR(run.stats.longest_imu_gap_s, 0.5, 1e-6);
+  EXPECT_LT(ate, 0.03);
+  EXPECT_LT(ate, 2.0 * clean_ate + 0.005);
+}
+
+// Features lost for a second (a dark or blinded camera): the estimator fails (too few tracks),
+// the pipeline re-initializes, and the new estimate continues the old world frame, so one SE(3)
+// alignment of the whole run fits within the dead-reckoning error of the carried state. Without the continuation
+// (the control) the whole-run figure is far worse, so the check can fail. Two laps, so that the
+// second initialization has the time the first one needed.
+TEST_F(PipelineTest, AfterAResetTheTrajectoryContinuesInThePreviousWorldFrame) {
+  const sim::SimulatedSequence two_laps = MakeSequence(2);
+  const std::vector<TrackedFrame> frames = sim::ToTrackedFrames(two_laps, 0, sim::PixelSource::kNoisy);
+  const double handover_t = HandoverTime(CleanRun());
+  ASSERT_GT(handover_t, 0.0) << "the clean run never initialized";
+  const double dark_begin = handover_t + 2.0, dark_end = dark_begin + 1.0, end_s = 38.0;
+  Faults faults;
+  faults.strip_features = [&](const TrackedFrame& f) { return f.t >= dark_begin && f.t < dark_end; };
+  PipelineOptions separate_frames = TestOptions();
+  separate_frames.recovery.continue_world_frame = false;
+  const RunResult run = RunPipeline(two_laps, frames, end_s, faults);
+  const RunResult control = RunPipeline(two_laps, frames, end_s, faults, separate_frames);
+  ASSERT_LT(HandoverTime(run), dark_begin) << "the dark second came before the first initialization";
+
+  ASSERT_EQ(run.stats.resets, 1);
+  ASSERT_EQ(run.stats.initializations, 2) << "no re-initialization before the end of the data";
+  EXPECT_EQ(run.stats.world_frame_continuations, 1);
+  EXPECT_EQ(control.stats.world_frame_continuations, 0);
+  const std::vector<io::Trajectory> segments = Segments(two_laps, run);
+  ASSERT_EQ(segments.size(), 2u);
+  io::Trajectory whole = segments[0];
+  whole.insert(whole.end(), segments[1].begin(), segments[1].end());
+  io::Trajectory control_whole;
+  for (const io::Trajectory& segment : Segments(two_laps, control)) {
+    control_whole.insert(control_whole.end(), segment.begin(), segment.end());
+  }
+  const double first = AteRmse(two_laps, segments[0]), second = AteRmse(two_laps, segments[1]);
+  const double whole_ate = AteRmse(two_laps, whole), control_ate = AteRmse(two_laps, control_whole);
+  // The jump at the hand-over: the first new position against the truth, under the alignment of
+  // the segment before the reset.
+  io::Trajectory before_and_first = segments[0];
+  before_and_first.push_back(segments[1].front());
+  io::Trajectory groundtruth;
+  for (const io::GroundTruthRecord& g : two_laps.groundtruth) groundtruth.push_back({g.t_ns, Pose(g.q_w_b, g.p_w_b)});
+  const StatusOr<eval::EvaluationResult> old_frame =
+      eval::EvaluateTrajectory(groundtruth, before_and_first, eval::EvaluationOptions());
+  ASSERT_TRUE(old_frame.ok()) << old_frame.status().message();
+  const auto truth = std::min_element(groundtruth.begin(), groundtruth.end(), [&](const auto& a, const auto& b) {
+    return std::llabs(a.t_ns - segments[1].front().t_ns) < std::llabs(b.t_ns - segments[1].front().t_ns);
+  });
+  const double jump = (old_frame->aligned_estimate.back().T_w_b.p() - truth->T_w_b.p()).norm();
+  std::printf(
+      "dark second: ATE per segment %.4f / %.4f m, whole run %.4f m (separate world frames: %.4f m); first new "
+      "position %.3f m off under the old segment's alignment, %.2f s after the last old one\n",
+      first, second, whole_ate, control_ate, jump, (segments[1].front().t_ns - segments[0].back().t_ns) * 1e-9);
+  // The carried state's dead reckoning (about 6 s here: from the last good state to the new
+  // initializer's oldest keyframe) is what the whole-run figure adds to the segments' own.
+  EXPECT_LT(whole_ate, 0.1);
+  EXPECT_LT(jump, 0.25);
+  EXPECT_GT(control_ate, 5.0 * whole_ate);
 }
 
 // Every estimate of a run, one line per frame, doubles in hex (exact): equal text is equal bits.

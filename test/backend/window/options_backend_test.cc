@@ -61,6 +61,13 @@ TEST(EstimatorOptions, ValidateNamesTheField) {
   o.max_imu_gap_s = 0.0;
   EXPECT_NE(o.Validate().message().find("max_imu_gap_s"), std::string::npos) << o.Validate().message();
   o = EstimatorOptions();
+  o.max_bridged_imu_gap_s = 0.5 * o.max_imu_gap_s;
+  EXPECT_NE(o.Validate().message().find("max_bridged_imu_gap_s"), std::string::npos) << o.Validate().message();
+  o.max_bridged_imu_gap_s = o.max_imu_gap_s;  // no bridging
+  EXPECT_TRUE(o.Validate().ok()) << o.Validate().message();
+  o.imu_gap_accel_noise_density = 0.0;
+  EXPECT_NE(o.Validate().message().find("imu_gap_accel_noise_density"), std::string::npos);
+  o = EstimatorOptions();
   o.min_observations = 1;
   EXPECT_NE(o.Validate().message().find("min_observations"), std::string::npos);
   o = EstimatorOptions();

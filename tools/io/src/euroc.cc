@@ -79,7 +79,9 @@ class RowParser {
   RowParser(const std::string& path, const CsvRow& row, const std::vector<std::string>& columns)
       : path_(path), row_(row), columns_(columns) {}
 
-  std::string Problem(size_t column, const std::string& reason) const {
+  /// "file:line: column: reason"; `key` names the kind of problem for ReadReport::counts.
+  std::string Problem(size_t column, const std::string& reason, const char* key = "malformed") const {
+    reason_key_ = key;
     return RowProblem(path_, row_.line, Column(column), reason);
   }
 
@@ -96,11 +98,14 @@ class RowParser {
       return false;
     }
     if (!std::isfinite(*value)) {
-      *problem = Problem(column, "not a finite number: '" + text + "'");
+      *problem = Problem(column, "not a finite number: '" + text + "'", "non_finite");
       return false;
     }
     return true;
   }
+
+  /// The key of the last Problem().
+  const std::string& reason_key() const { return reason_key_; }
 
   bool Vector3(size_t first_column, Eigen::Vector3d* v, std::string* problem) const {
     for (int i = 0; i < 3; ++i) {
@@ -118,7 +123,11 @@ class RowParser {
   const std::string& path_;
   const CsvRow& row_;
   const std::vector<std::string>& columns_;
+  mutable std::string reason_key_ = "malformed";
 };
+
+/// "imu0" for ".../mav0/imu0/data.csv": the folder a ReadReport count is filed under.
+std::string FolderOf(const std::string& path) { return fs::path(path).parent_path().filename().string(); }
 
 /// The file's own header names when they fit the layout (e.g. vicon2gt's "px"), else EuRoC's.
 std::vector<std::string> ColumnNames(const std::vector<std::string>& header, const std::vector<std::string>& defaults,
@@ -137,6 +146,7 @@ void MergeReport(const std::string& path, const ReadReport& local, ReadReport* r
   report->rows_read += local.rows_read;
   report->rows_skipped += local.rows_skipped;
   report->problems.insert(report->problems.end(), local.problems.begin(), local.problems.end());
+  for (const auto& [key, count] : local.counts) report->counts[key] += count;
 }
 
 /// Rows of one file decoded by `decode(parser, &record) -> problem ("" when fine)`, with stamps
@@ -158,24 +168,31 @@ StatusOr<std::vector<Record>> ReadRows(const std::string& path, ReadMode mode, R
     const RowParser parser(path, row, columns);
     Record record;
     std::string problem;
+    std::string key;
     if (std::find(column_counts.begin(), column_counts.end(), row.fields.size()) == column_counts.end()) {
       problem =
           RowProblem(path, row.line, "columns",
                      "expected " + JoinCounts(column_counts) + " columns, got " + std::to_string(row.fields.size()));
+      key = "wrong_column_count";
     } else {
       problem = decode(parser, &record);
+      key = parser.reason_key();
     }
     if (problem.empty() && last_line > 0 && record.t_ns <= last_t) {
-      problem =
-          parser.Problem(0, record.t_ns == last_t ? "duplicate timestamp " + std::to_string(record.t_ns) +
-                                                        " (also at line " + std::to_string(last_line) + ")"
-                                                  : "timestamp " + std::to_string(record.t_ns) + " is not after " +
-                                                        std::to_string(last_t) + " (line " + std::to_string(last_line) +
-                                                        "); stamps must increase strictly");
+      const bool duplicate = record.t_ns == last_t;
+      problem = parser.Problem(0,
+                               duplicate ? "duplicate timestamp " + std::to_string(record.t_ns) + " (also at line " +
+                                               std::to_string(last_line) + ")"
+                                         : "timestamp " + std::to_string(record.t_ns) + " is not after " +
+                                               std::to_string(last_t) + " (line " + std::to_string(last_line) +
+                                               "); stamps must increase strictly",
+                               duplicate ? "duplicate_stamp" : "stamp_not_increasing");
+      key = parser.reason_key();
     }
     if (!problem.empty()) {
       if (mode == ReadMode::kStrict) return Status::Error(problem);
       local->problems.push_back(std::move(problem));
+      ++local->counts[FolderOf(path) + "/" + key];
       ++local->rows_skipped;
       continue;
     }
@@ -208,6 +225,7 @@ void ReportImuGaps(const std::string& path, const std::vector<ImuRecord>& imu, c
     const std::string problem = RowProblem(path, lines[i + 1], ImuColumns()[0], reason.str());
     if (gaps < kMaxLoggedProblems) LOG(WARNING) << problem;
     local->problems.push_back(problem);
+    ++local->counts[FolderOf(path) + "/gap"];
     ++gaps;
   }
   if (gaps > kMaxLoggedProblems) LOG(WARNING) << path << ": " << gaps << " IMU gaps in total";
@@ -236,7 +254,7 @@ StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, con
     std::string problem;
     if (!p.Stamp(0, &r->t_ns, &problem)) return problem;
     const std::string& name = p.row().fields[1];
-    if (name.empty()) return p.Problem(1, "empty file name");
+    if (name.empty()) return p.Problem(1, "empty file name", "empty_file_name");
     r->camera = camera;
     r->path = fs::path(name).is_absolute() ? name : image_dir + "/" + name;
     return problem;
@@ -256,6 +274,7 @@ StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, con
       }
       local.problems.push_back(
           RowProblem(csv_path, lines[i], ImageColumns()[1], "image file missing: " + (*images)[i].path));
+      ++local.counts[FolderOf(csv_path) + "/image_missing"];
       --local.rows_read;
       ++local.rows_skipped;
     }
@@ -278,7 +297,7 @@ StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& p
     if (std::abs(norm - 1.0) > kQuaternionNormTolerance) {
       std::ostringstream reason;
       reason << "quaternion (w, x, y, z) has norm " << norm << ", expected 1";
-      return p.Problem(4, reason.str());
+      return p.Problem(4, reason.str(), "bad_quaternion");
     }
     r->q_w_b = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized();
     r->has_velocity_and_biases = p.row().fields.size() == kGroundTruthFullColumns;

@@ -42,6 +42,9 @@ void VisitFields(EstimatorOptions* o, Visitor&& visit) {
   visit("max_rotation_jump_deg", &o->max_rotation_jump_deg);
   visit("max_velocity_jump_m_s", &o->max_velocity_jump_m_s);
   visit("max_imu_gap_s", &o->max_imu_gap_s);
+  visit("max_bridged_imu_gap_s", &o->max_bridged_imu_gap_s);
+  visit("imu_gap_gyro_noise_density", &o->imu_gap_gyro_noise_density);
+  visit("imu_gap_accel_noise_density", &o->imu_gap_accel_noise_density);
 }
 
 // Enum fields are written as strings.

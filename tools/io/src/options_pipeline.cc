@@ -14,6 +14,7 @@ constexpr const char* kFrontend = "frontend";
 constexpr const char* kInitializer = "initializer";
 constexpr const char* kBackend = "backend";
 constexpr const char* kImu = "imu";
+constexpr const char* kRecovery = "recovery";
 
 // One table drives reading and writing of the imu: section.
 template <typename Visitor>
@@ -23,30 +24,62 @@ void VisitFields(ImuNoiseScale* o, Visitor&& visit) {
   visit("accel_noise_density_scale", &o->accel_noise_density);
   visit("accel_random_walk_scale", &o->accel_random_walk);
 }
+template <typename Visitor>
+void VisitFields(ImuRange* o, Visitor&& visit) {
+  visit("gyro_range_rad_s", &o->gyro_rad_s);
+  visit("accel_range_m_s2", &o->accel_m_s2);
+}
+template <typename Visitor>
+void VisitFields(RecoveryOptions* o, Visitor&& visit) {
+  visit("continue_world_frame", &o->continue_world_frame);
+  visit("max_carry_s", &o->max_carry_s);
+}
 
-Status ReadImuNoiseScale(const YamlReader& reader, ImuNoiseScale* options) {
-  ImuNoiseScale result = *options;
+/// Reads the fields of `structs` (each with its VisitFields table) from one mapping, which may
+/// hold no other key; each struct is validated.
+template <typename... Structs>
+Status ReadSection(const YamlReader& reader, const char* section, Structs*... structs) {
   std::vector<std::string> known;
   Status status = Status::Ok();
-  VisitFields(&result, [&](const char* key, double* field) {
-    known.push_back(key);
-    if (status.ok()) status = reader.Get(key, field);
-  });
+  const auto read = [&](auto* options) {
+    auto result = *options;
+    VisitFields(&result, [&](const char* key, auto* field) {
+      known.push_back(key);
+      if (status.ok()) status = reader.Get(key, field);
+    });
+    if (status.ok()) {
+      if (Status s = result.Validate(); !s.ok())
+        status = Status::Error(reader.source() + ": " + section + ": " + s.message());
+    }
+    if (status.ok()) *options = result;
+  };
+  (read(structs), ...);
   if (!status.ok()) return status;
-  if (Status s = reader.CheckKnownKeys(known); !s.ok()) return s;
-  if (Status s = result.Validate(); !s.ok()) return Status::Error(reader.source() + ": " + kImu + ": " + s.message());
-  *options = result;
-  return Status::Ok();
+  return reader.CheckKnownKeys(known);
+}
+
+/// One mapping holding the fields of `structs`.
+template <typename... Structs>
+YAML::Node SectionToYaml(Structs... structs) {
+  YAML::Node node(YAML::NodeType::Map);
+  const auto write = [&](auto* options) {
+    VisitFields(options, [&](const char* key, auto* field) { node[key] = *field; });
+  };
+  (write(&structs), ...);
+  return node;
 }
 
 }  // namespace
 
 Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
-  if (Status s = reader.CheckKnownKeys({kFrontend, kInitializer, kBackend, kImu}); !s.ok()) return s;
+  if (Status s = reader.CheckKnownKeys({kFrontend, kInitializer, kBackend, kImu, kRecovery}); !s.ok()) return s;
   if (Status s = ReadFrontendOptions(reader.Child(kFrontend), &options->frontend); !s.ok()) return s;
   if (Status s = ReadInitializerOptions(reader.Child(kInitializer), &options->initializer); !s.ok()) return s;
   if (Status s = ReadBackendOptions(reader.Child(kBackend), &options->backend); !s.ok()) return s;
-  return ReadImuNoiseScale(reader.Child(kImu), &options->imu_noise_scale);
+  if (Status s = ReadSection(reader.Child(kImu), kImu, &options->imu_noise_scale, &options->imu_range); !s.ok()) {
+    return s;
+  }
+  return ReadSection(reader.Child(kRecovery), kRecovery, &options->recovery);
 }
 
 StatusOr<PipelineOptions> LoadPipelineOptions(const std::string& path) {
@@ -63,10 +96,8 @@ YAML::Node PipelineOptionsToYaml(const PipelineOptions& options) {
   node[kFrontend] = FrontendOptionsToYaml(options.frontend);
   node[kInitializer] = InitializerOptionsToYaml(options.initializer);
   node[kBackend] = BackendOptionsToYaml(options.backend);
-  ImuNoiseScale scale = options.imu_noise_scale;
-  YAML::Node imu(YAML::NodeType::Map);
-  VisitFields(&scale, [&](const char* key, double* field) { imu[key] = *field; });
-  node[kImu] = imu;
+  node[kImu] = SectionToYaml(options.imu_noise_scale, options.imu_range);
+  node[kRecovery] = SectionToYaml(options.recovery);
   return node;
 }
 

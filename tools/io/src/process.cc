@@ -2,6 +2,10 @@
 
 #include <sys/resource.h>
 
+#include <ctime>
+#include <fstream>
+#include <string>
+
 namespace vio::io {
 
 double PeakRssMb() {
@@ -12,6 +16,26 @@ double PeakRssMb() {
 #else
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
 #endif
+}
+
+double CurrentRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      double kib = 0.0;
+      status >> kib;
+      return kib / 1024.0;
+    }
+    status.ignore(1 << 12, '\n');
+  }
+  return 0.0;
+}
+
+double ThreadCpuMs() {
+  timespec t{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t) != 0) return 0.0;
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 }  // namespace vio::io

@@ -10,6 +10,8 @@
 // Error-state order of the 15x15 covariance and of all Jacobians:
 //   [ dtheta (0-2), dv (3-5), dp (6-8), dbg (9-11), dba (12-14) ].
 
+#include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -22,6 +24,23 @@ namespace vio {
 
 using Matrix15d = Eigen::Matrix<double, 15, 15>;
 
+/// How readings that never arrived are integrated. Where two consecutive input samples are more
+/// than min_interval_s apart, the readings across the gap are the linear interpolation between
+/// them, which is only a guess of the motion: the steps inside such a gap take these white-noise
+/// densities instead of the sensor's (the bias random walks stay the sensor's). The deltas are
+/// unchanged; only the covariance grows, so a factor across a gap weighs what the interpolation
+/// can know (e.g. 1 m/s^2/sqrt(Hz): 0.7 m/s of velocity uncertainty after 0.5 s). The default
+/// (min_interval_s infinite) treats every interval as measured.
+struct ImuGapNoise {
+  double min_interval_s = std::numeric_limits<double>::infinity();
+  double gyro_noise_density = 0.0;   ///< rad / s / sqrt(Hz), > 0 when min_interval_s is finite
+  double accel_noise_density = 0.0;  ///< m / s^2 / sqrt(Hz), > 0 when min_interval_s is finite
+
+  /// min_interval_s > 0 (or infinite); finite densities > 0 when it is finite.
+  Status Validate() const;
+  bool operator==(const ImuGapNoise& other) const;
+};
+
 /// A navigation state of the body in world: used for prediction and residuals.
 struct NavState {
   Eigen::Quaterniond q_w_b = Eigen::Quaterniond::Identity();
@@ -32,10 +51,11 @@ struct NavState {
 class ImuPreintegration {
  public:
   /// Integrates `samples` (IMU time, strictly increasing) over [t_begin, t_end] with the
-  /// bias linearization point (bg, ba). The samples must cover [t_begin, t_end].
+  /// bias linearization point (bg, ba). The samples must cover [t_begin, t_end]. Intervals of
+  /// `samples` longer than gap_noise.min_interval_s are gaps (see ImuGapNoise).
   static StatusOr<ImuPreintegration> Create(const std::vector<ImuSample>& samples, double t_begin, double t_end,
-                                            const ImuNoise& noise, const Eigen::Vector3d& bg,
-                                            const Eigen::Vector3d& ba);
+                                            const ImuNoise& noise, const Eigen::Vector3d& bg, const Eigen::Vector3d& ba,
+                                            const ImuGapNoise& gap_noise = ImuGapNoise());
 
   double t_begin() const { return t_begin_; }
   double t_end() const { return t_end_; }
@@ -69,7 +89,7 @@ class ImuPreintegration {
   bool ReintegrateIfNeeded(const Eigen::Vector3d& bg, const Eigen::Vector3d& ba, double gyro_threshold = 1e-2,
                            double accel_threshold = 1e-1);
 
-  /// Appends the interval of `next` (which must start where this ends and share this noise model)
+  /// Appends the interval of `next` (which must start where this ends and share this noise and gap model)
   /// by re-integration, keeping this linearization point: used when a frame is dropped from a window.
   Status Append(const ImuPreintegration& next);
 
@@ -80,6 +100,9 @@ class ImuPreintegration {
   /// Samples used, boundary samples interpolated to t_begin and t_end.
   const std::vector<ImuSample>& samples() const { return samples_; }
   const ImuNoise& noise() const { return noise_; }
+  const ImuGapNoise& gap_noise() const { return gap_noise_; }
+  /// The gaps inside [t_begin, t_end] (clipped to it), in time order: integrated with gap_noise().
+  const std::vector<std::pair<double, double>>& gaps() const { return gaps_; }
 
  private:
   ImuPreintegration() = default;
@@ -88,6 +111,8 @@ class ImuPreintegration {
   double t_begin_ = 0.0;
   double t_end_ = 0.0;
   ImuNoise noise_;
+  ImuGapNoise gap_noise_;
+  std::vector<std::pair<double, double>> gaps_;
   std::vector<ImuSample> samples_;
   Eigen::Vector3d bg_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d ba_ = Eigen::Vector3d::Zero();

@@ -16,9 +16,20 @@
 // Stages. Frames go to the Initializer until it succeeds; the recent tracked frames are kept so
 // that the estimator starts from the initializer's window (Estimator::Start). Then
 // frames go to the estimator. When the estimator fails (its named EstimatorFailure is logged), the
-// estimator and the initializer are reset and initialization starts over from the next frame; the
-// world frame of the new estimate is the new initializer's. An initializer that gives up
-// (InitStatus::kFailed, only with ConvergenceOptions::max_data_time_s > 0) is restarted likewise.
+// estimator and the initializer are reset and initialization starts over from the failed frame.
+// With RecoveryOptions::continue_world_frame (the default) the new estimate continues in the
+// previous world frame: the last good state (the estimator's output before the failing frame) is
+// carried forward with the IMU to every frame the new initializer sees; at the hand-over the new
+// estimate is moved by the yaw about gravity and the translation that put its oldest carried
+// keyframe on the carried state there (the carried state is moved to that keyframe's IMU time by
+// its velocity over the few ms of td change). Roll and pitch need no alignment: gravity fixes both.
+// Without it (or after RecoveryOptions::max_carry_s) the world frame is the new initializer's.
+// An initializer that gives up (InitStatus::kFailed, only with
+// ConvergenceOptions::max_data_time_s > 0) is restarted likewise.
+//
+// IMU gaps: the estimator bridges gaps up to EstimatorOptions::max_bridged_imu_gap_s (vision
+// carrying the state across, see vio/backend/options.h); the pipeline counts them (PipelineStats).
+// Samples are refused when non-finite, not after the previous one, or saturated (ImuRange).
 //
 // Every processed or dropped frame yields one PipelineFrameOutput, collected by TakeOutputs().
 // No threads, no I/O, no globals: the caller owns the loop (a driver thread or a dataset reader).
@@ -99,7 +110,15 @@ struct PipelineStats {
   int initializations = 0;       ///< Hand-overs to the estimator.
   int resets = 0;                ///< Estimator failures followed by re-initialization.
   int initializer_restarts = 0;  ///< Initializer gave up (kFailed) or the hand-over failed.
-  int imu_rejected = 0;
+  int imu_rejected = 0;          ///< Samples refused, all reasons (the three below).
+  int imu_rejected_non_finite = 0;
+  int imu_rejected_out_of_order = 0;  ///< Not after the previous sample (duplicates included).
+  int imu_rejected_saturated = 0;     ///< At or beyond PipelineOptions::imu_range.
+  int imu_gaps = 0;                   ///< Sample intervals longer than EstimatorOptions::max_imu_gap_s.
+  int imu_gaps_bridged = 0;           ///< Gaps while tracking that the estimator took without failing.
+  double longest_imu_gap_s = 0.0;
+  /// Re-initializations whose estimate continued the previous world frame (RecoveryOptions).
+  int world_frame_continuations = 0;
 };
 
 class VioPipeline {

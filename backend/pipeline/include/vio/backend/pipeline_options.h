@@ -1,6 +1,7 @@
 #pragma once
 // Options of the whole monocular pipeline (vio/backend/pipeline.h): one aggregate per module.
-// YAML mapping: vio/io/options_pipeline.h (sections `frontend:`, `initializer:`, `backend:`, `imu:`);
+// YAML mapping: vio/io/options_pipeline.h (sections `frontend:`, `initializer:`, `backend:`, `imu:`,
+// `recovery:`);
 // commented defaults: configs/euroc_mono.yaml.
 
 #include "vio/backend/options.h"
@@ -29,6 +30,36 @@ struct ImuNoiseScale {
   Status Validate() const;
 };
 
+/// The IMU's measurement range: a reading at or beyond it on any axis is saturated (clipped by
+/// the sensor), so it is refused like a non-finite one. Defaults: EuRoC's ADIS16448 (+-1000 deg/s,
+/// +-18 g); 0 turns the check off.
+struct ImuRange {
+  double gyro_rad_s = 17.45;
+  double accel_m_s2 = 176.5;
+
+  /// `sample` below the range on every axis (or the check off), else an error naming the axis.
+  Status Check(const ImuSample& sample) const;
+  /// Both finite and >= 0.
+  Status Validate() const;
+};
+
+/// What the pipeline does after an estimator failure, besides re-initializing.
+struct RecoveryOptions {
+  /// The new estimate continues in the previous world frame: the last good state is carried
+  /// forward with the IMU (dead reckoning) to the new initializer's keyframes, and the new
+  /// estimate is moved by the yaw rotation about gravity and the translation that put its oldest
+  /// carried keyframe on the carried state (roll and pitch are both gravity's). false: each
+  /// re-initialization starts a new world frame.
+  bool continue_world_frame = true;
+  /// The last good state is carried at most this long (s of IMU time): the new estimate is
+  /// aligned through a keyframe at most this long after the last good state, else it starts a new
+  /// world frame (dead reckoning drifts with up to the cube of time).
+  double max_carry_s = 10.0;
+
+  /// max_carry_s finite and > 0.
+  Status Validate() const;
+};
+
 struct PipelineOptions {
   FrontendOptions frontend;
   InitializerOptions initializer;
@@ -36,6 +67,9 @@ struct PipelineOptions {
   /// Applied to the sensor's noise densities (PipelineSensors::imu_noise) for the initializer and
   /// the estimator alike.
   ImuNoiseScale imu_noise_scale;
+  /// Saturated IMU readings are refused (section imu: as well).
+  ImuRange imu_range;
+  RecoveryOptions recovery;
 
   /// Every section valid; the message names the section and the failing field.
   Status Validate() const;

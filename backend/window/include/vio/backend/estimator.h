@@ -36,8 +36,9 @@
 // hands over the initializer's window. The estimator has no threads, no I/O, no globals.
 //
 // Failure policy: implausible bias, pose or velocity jumps, too few tracked landmarks, a solver
-// failure, or an IMU gap longer than EstimatorOptions::max_imu_gap_s move the estimator to
-// EstimatorStatus::kFailed with a named reason; it then ignores frames until Reset() (the caller
+// failure, or an IMU gap longer than EstimatorOptions::max_bridged_imu_gap_s move the estimator to
+// EstimatorStatus::kFailed with a named reason (shorter gaps are bridged: integrated with
+// inflated noise, see EstimatorOptions::max_imu_gap_s); it then ignores frames until Reset() (the caller
 // re-initializes). Bad input (non-finite or out-of-order frames; samples are checked by
 // ImuBuffer::Add) is rejected with a Status and changes nothing.
 

@@ -103,8 +103,20 @@ struct EstimatorOptions {
   double max_position_jump_m = 1.0;
   double max_rotation_jump_deg = 30.0;
   double max_velocity_jump_m_s = 2.0;
-  /// A gap between IMU samples longer than this (s) between two states fails the estimator.
+  /// IMU sample intervals longer than this (s) are gaps (readings lost). A gap of at most
+  /// max_bridged_imu_gap_s between two states is bridged: the readings across it are the linear
+  /// interpolation of the samples around it, integrated with the gap noise below (ImuGapNoise), so
+  /// the IMU factor across the gap is weak and vision carries the state. A longer gap fails the
+  /// estimator (EstimatorFailure::kImuGap); Start() refuses any gap within the initializer's window.
   double max_imu_gap_s = 0.05;
+  /// Longest gap bridged (s), >= max_imu_gap_s (equal: no bridging, every gap fails).
+  double max_bridged_imu_gap_s = 0.5;
+  /// White-noise densities assumed for the interpolated readings inside a gap: how far the motion
+  /// may depart from the interpolation. On EuRoC-like flight (rates changing by ~1 rad/s and
+  /// accelerations by ~1-2 m/s^2 within 0.5 s) 0.2 rad/s/sqrt(Hz) and 1 m/s^2/sqrt(Hz) give 8 deg and
+  /// 0.7 m/s of 1-sigma uncertainty over a 0.5 s gap.
+  double imu_gap_gyro_noise_density = 0.2;   ///< rad/s/sqrt(Hz)
+  double imu_gap_accel_noise_density = 1.0;  ///< m/s^2/sqrt(Hz)
 
   /// Ranges of every field; the message names the failing one.
   Status Validate() const;

@@ -6,6 +6,7 @@
 // decoded by the consumer when it needs them. Bad input yields a Status naming file, line and field.
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <variant>
@@ -64,6 +65,11 @@ struct ReadReport {
   int rows_read = 0;
   int rows_skipped = 0;
   std::vector<std::string> problems;
+  /// Skipped rows and findings by "<folder>/<reason>", e.g. "imu0/duplicate_stamp", "cam0/image_missing",
+  /// "imu0/gap" (not skipped). Reasons: wrong_column_count (e.g. a truncated line), malformed (a field
+  /// that does not parse), non_finite, duplicate_stamp, stamp_not_increasing, bad_quaternion,
+  /// empty_file_name, image_missing, gap.
+  std::map<std::string, int> counts;
 };
 
 /// Column layouts (header lines start with '#'; blanks around fields and CRLF are accepted):

@@ -7,4 +7,12 @@ namespace vio::io {
 /// does not report it. The figure never decreases, so sampling it over a run shows when memory grew.
 double PeakRssMb();
 
+/// Resident set size of this process now (MiB), from /proc/self/status (VmRSS); 0 where there is
+/// no such file. Unlike the peak it falls when memory is returned, so it shows a leak's slope.
+double CurrentRssMb();
+
+/// Processor time used by the calling thread so far (ms), CLOCK_THREAD_CPUTIME_ID: a per-thread
+/// figure that other processes' load does not inflate.
+double ThreadCpuMs();
+
 }  // namespace vio::io
