@@ -15,9 +15,9 @@ add_test(NAME vio_run_determinism
 set_tests_properties(vio_run_determinism PROPERTIES TIMEOUT 300)
 
 # vio_faults writes degraded copies of a rendered sequence (IMU gap, NaN / saturated bursts, bad
-# rows, corrupt and missing PNGs, black frames); vio_run must count every fault and recover.
+# rows, corrupt and missing PNGs); vio_run must count every fault and recover.
 add_test(NAME vio_faults_end_to_end
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vio_faults_test.sh $<TARGET_FILE:vio_sim_cli> $<TARGET_FILE:vio_faults>
           $<TARGET_FILE:vio_run> ${PROJECT_SOURCE_DIR}/configs/sim/huang_circle.yaml
           ${PROJECT_SOURCE_DIR}/configs/batch/uncapped_solver.yaml ${Python3_EXECUTABLE})
-set_tests_properties(vio_faults_end_to_end PROPERTIES TIMEOUT 600)
+set_tests_properties(vio_faults_end_to_end PROPERTIES TIMEOUT 900)

@@ -263,16 +263,17 @@ TEST_F(EstimatorInputTest, ImuGapFailsAndResetThenStartRecovers) {
   size_t i = StartAt(1.0);
   FeedFrames(i, 10);
   i += 10;
-  // No IMU for 0.2 s (four frame periods).
-  SkipImuUntil(data().frames[i].t + 0.2);
-  const StatusOr<EstimatorFrameOutput> gap = Feed(data().frames[i + 4]);
+  // No IMU for 0.7 s (14 frame periods), longer than max_bridged_imu_gap_s.
+  ASSERT_LT(EstimatorOptions().max_bridged_imu_gap_s, 0.7);
+  SkipImuUntil(data().frames[i].t + 0.7);
+  const StatusOr<EstimatorFrameOutput> gap = Feed(data().frames[i + 14]);
   EXPECT_FALSE(gap.ok());
   EXPECT_EQ(gap.status().code(), StatusCode::kFailed) << gap.status().message();
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kFailed);
   EXPECT_EQ(estimator_->failure(), EstimatorFailure::kImuGap);
   EXPECT_NE(estimator_->failure_message().find("imu_gap"), std::string::npos) << estimator_->failure_message();
   EXPECT_FALSE(estimator_->propagated().has_value());
-  EXPECT_FALSE(Feed(data().frames[i + 5]).ok());
+  EXPECT_FALSE(Feed(data().frames[i + 15]).ok());
 
   estimator_->Reset();
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kNotStarted);
@@ -284,6 +285,20 @@ TEST_F(EstimatorInputTest, ImuGapFailsAndResetThenStartRecovers) {
   const size_t j = StartAt(3.0);
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
   FeedFrames(j, 20);
+  EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
+}
+
+// A gap within max_bridged_imu_gap_s is bridged: the frame after it and the next ones are taken.
+TEST_F(EstimatorInputTest, ImuGapWithinTheBridgedBoundKeepsTracking) {
+  size_t i = StartAt(1.0);
+  FeedFrames(i, 10);
+  i += 10;
+  // No IMU for about 0.3 s (six frame periods).
+  SkipImuUntil(data().frames[i].t + 0.3);
+  const StatusOr<EstimatorFrameOutput> after = Feed(data().frames[i + 6]);
+  ASSERT_TRUE(after.ok()) << after.status().message();
+  EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
+  FeedFrames(i + 7, 10);
   EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
 }
 
