@@ -49,6 +49,19 @@ base_config() {
     *) echo configs/euroc_mono.yaml ;;
   esac
 }
+# CONFIG with max_solver_time_s 0: the defaults' uncapped twin, or a preset without a backend:
+# section with one added (a second backend: key would not be read).
+uncapped() {
+  if [[ $1 == configs/euroc_mono.yaml ]]; then
+    cat configs/batch/uncapped_solver.yaml
+  elif grep -q '^backend:' "$1"; then
+    echo "uncapped: $1 has a backend: section; add max_solver_time_s: 0 to it by hand" >&2
+    return 1
+  else
+    cat "$1"
+    printf '\nbackend:\n  estimator:\n    max_solver_time_s: 0.0\n'
+  fi
+}
 
 for name in $sequences; do
   [[ ${TABLE_ONLY:-0} == 1 ]] && break
@@ -62,9 +75,9 @@ for name in $sequences; do
       { echo "render of $name failed, see $sequences_dir/render_$name.log" >&2; exit 1; }
     mv "$root.partial" "$root"
   fi
-  # The sequence's config without the wall-clock cap (no preset sets backend: today).
+  # The sequence's config without the wall-clock cap.
   config=$out/configs/$name.yaml
-  { cat "$(base_config "$name")"; printf '\nbackend:\n  estimator:\n    max_solver_time_s: 0.0\n'; } > "$config"
+  uncapped "$(base_config "$name")" > "$config"
   for fault in clean $faults; do
     dir=$out/runs/${name}_$fault
     [[ $keep_runs == 1 && -f $dir/run/summary.json ]] && continue
