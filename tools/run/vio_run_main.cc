@@ -23,12 +23,18 @@
 //   summary.json                     init time, resets, final calibration, speed (x real time of the
 //                                    whole run, and of the pipeline alone without image decoding;
 //                                    image_read_ms_mean: the pipeline thread's wait for each image),
-//                                    peak memory (also after each minute of data), and with
+//                                    memory (peak, and per minute of data: peak and current RSS,
+//                                    per-frame wall and processor time), faults (every input
+//                                    problem counted by kind: rejected IMU rows and samples with
+//                                    reasons, missing / unreadable images, dropped frames, IMU gaps
+//                                    and those bridged, frames without features, rejections by
+//                                    stage, resets and world-frame continuations), and with
 //                                    groundtruth ATE/RPE and calibration errors
 // Truth for the calibration errors: the simulator's truth.yaml (time shifts by vio_timeshift
 // followed) when present, else cam0/sensor.yaml; --time_shift_ms moves its td by -X ms.
-// After an estimator reset the pipeline re-initializes in a new world frame, so each tracking
-// segment is evaluated on its own; the top-level figures are those of the longest segment.
+// After an estimator reset the pipeline re-initializes; the top-level evaluation is that of the
+// longest tracking segment, `evaluation_whole_run` that of the whole trajectory under one
+// alignment (the pipeline continues the previous world frame after a reset, RecoveryOptions).
 
 #include <algorithm>
 #include <cctype>
@@ -228,6 +234,83 @@ vio::io::Json CalibrationErrorJson(const Segment& segment, const vio::sim::Camer
   return json;
 }
 
+/// Image stamps missing from camera 0's stream: each interval longer than 1.5 median periods
+/// holds round(interval / period) - 1 frames that never came (dropped, or listed without a file).
+int DroppedFrames(const std::vector<vio::io::ImageRecord>& images) {
+  if (images.size() < 3) return 0;
+  std::vector<double> steps;
+  for (size_t i = 1; i < images.size(); ++i) steps.push_back(static_cast<double>(images[i].t_ns - images[i - 1].t_ns));
+  const double period = vio::Percentile(steps, 0.5);
+  int dropped = 0;
+  for (double step : steps) {
+    if (step > 1.5 * period) dropped += static_cast<int>(std::lround(step / period)) - 1;
+  }
+  return dropped;
+}
+
+/// What a rejected frame's message says first: the stage that refused it ("frontend", "estimator", ...).
+std::string RejectionKind(const std::string& message) {
+  const size_t colon = message.find(':');
+  return colon == std::string::npos ? message.substr(0, 40) : message.substr(0, colon);
+}
+
+/// Every input problem, counted by kind.
+vio::io::Json FaultsJson(const vio::io::EurocDataset& dataset, const vio::io::PlaybackStats& played,
+                         const vio::PipelineStats& stats, const std::vector<FrameRow>& rows) {
+  vio::io::Json read = vio::io::Json::Object();
+  for (const auto& [key, count] : dataset.report().counts) read.Set(key, count);
+  vio::io::Json imu = vio::io::Json::Object();
+  imu.Set("rejected", stats.imu_rejected)
+      .Set("rejected_non_finite", stats.imu_rejected_non_finite)
+      .Set("rejected_out_of_order", stats.imu_rejected_out_of_order)
+      .Set("rejected_saturated", stats.imu_rejected_saturated)
+      .Set("gaps", stats.imu_gaps)
+      .Set("gaps_bridged", stats.imu_gaps_bridged)
+      .Set("longest_gap_s", stats.longest_imu_gap_s);
+  int without_features = 0;
+  std::map<std::string, int> rejected;
+  for (const FrameRow& r : rows) {
+    if (r.output.stage == vio::PipelineStage::kRejected) ++rejected[RejectionKind(r.output.message)];
+    if (r.output.stage != vio::PipelineStage::kRejected && r.output.num_features == 0) ++without_features;
+  }
+  vio::io::Json rejected_json = vio::io::Json::Object();
+  for (const auto& [kind, count] : rejected) rejected_json.Set(kind, count);
+  vio::io::Json frames = vio::io::Json::Object();
+  frames
+      .Set("images_listed_missing",
+           dataset.report().counts.count("cam0/image_missing") ? dataset.report().counts.at("cam0/image_missing") : 0)
+      .Set("images_unreadable", played.images_unreadable)
+      .Set("dropped", DroppedFrames(dataset.images(0)))
+      .Set("refused", played.frames_refused)
+      .Set("without_features", without_features)
+      .Set("rejected_by_stage", std::move(rejected_json));
+  vio::io::Json json = vio::io::Json::Object();
+  json.Set("rows_skipped_by_reason", std::move(read))
+      .Set("imu", std::move(imu))
+      .Set("frames", std::move(frames))
+      .Set("resets", stats.resets)
+      .Set("world_frame_continuations", stats.world_frame_continuations);
+  return json;
+}
+
+vio::io::Trajectory GroundTruthPoses(const vio::io::EurocDataset& dataset) {
+  vio::io::Trajectory groundtruth;
+  for (const vio::io::GroundTruthRecord& g : dataset.groundtruth()) {
+    groundtruth.push_back({g.t_ns, vio::Pose(g.q_w_b, g.p_w_b)});
+  }
+  return groundtruth;
+}
+
+/// ATE/RPE of the whole written trajectory under one alignment.
+vio::io::Json WholeRunEvaluation(const vio::io::EurocDataset& dataset, const vio::io::Trajectory& trajectory) {
+  const StatusOr<vio::eval::EvaluationResult> result =
+      vio::eval::EvaluateTrajectory(GroundTruthPoses(dataset), trajectory, vio::eval::EvaluationOptions());
+  if (result.ok()) return vio::eval::ToJson(*result);
+  vio::io::Json error = vio::io::Json::Object();
+  error.Set("error", result.status().message());
+  return error;
+}
+
 Status Run() {
   if (FLAGS_dataset.empty() || FLAGS_out.empty()) return Status::Error("--dataset and --out are required");
   if (!std::isfinite(FLAGS_time_shift_ms)) return Status::Error("--time_shift_ms must be finite");
@@ -321,9 +404,20 @@ Status Run() {
       .Set("pipeline_s", pipeline_s)
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
 
+  std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
+  for (const MinuteStats& m : recorder.minutes()) {
+    peak_by_minute.push_back(m.peak_rss_mb);
+    rss_by_minute.push_back(m.rss_mb);
+    frame_ms_by_minute.push_back(m.frame_ms_mean);
+    frame_cpu_ms_by_minute.push_back(m.frame_cpu_ms_mean);
+  }
   vio::io::Json memory = vio::io::Json::Object();
   memory.Set("peak_rss_mb", vio::io::PeakRssMb())
-      .Set("peak_rss_mb_by_data_minute", vio::io::Json::Array(recorder.peak_rss_mb_by_minute()));
+      .Set("peak_rss_mb_by_data_minute", vio::io::Json::Array(peak_by_minute))
+      .Set("rss_mb_by_data_minute", vio::io::Json::Array(rss_by_minute));
+  speed.Set("frame_ms_mean_by_data_minute", vio::io::Json::Array(frame_ms_by_minute))
+      .Set("frame_cpu_ms_mean_by_data_minute", vio::io::Json::Array(frame_cpu_ms_by_minute));
+
 
   vio::io::Json summary = vio::io::Json::Object();
   summary.Set("dataset", FLAGS_dataset)
@@ -343,6 +437,7 @@ Status Run() {
       .Set("resets", stats.resets)
       .Set("initializer_restarts", stats.initializer_restarts)
       .Set("segments", static_cast<int>(segments.size()))
+      .Set("faults", FaultsJson(*dataset, *played, stats, recorder.rows()))
       .Set("speed", std::move(speed))
       .Set("memory", std::move(memory))
       .Set("truth", TruthJson(*truth));
@@ -355,11 +450,8 @@ Status Run() {
 
   vio::io::Json evaluation;
   if (!dataset->groundtruth().empty() && longest != nullptr) {
-    vio::io::Trajectory groundtruth;
-    for (const vio::io::GroundTruthRecord& g : dataset->groundtruth())
-      groundtruth.push_back({g.t_ns, vio::Pose(g.q_w_b, g.p_w_b)});
     const StatusOr<vio::eval::EvaluationResult> result =
-        vio::eval::EvaluateTrajectory(groundtruth, longest->poses, vio::eval::EvaluationOptions());
+        vio::eval::EvaluateTrajectory(GroundTruthPoses(*dataset), longest->poses, vio::eval::EvaluationOptions());
     if (result.ok()) {
       evaluation = vio::eval::ToJson(*result);
       evaluation.Set("segment_poses", static_cast<int>(longest->poses.size()));
@@ -375,6 +467,10 @@ Status Run() {
     }
   }
   summary.Set("evaluation", std::move(evaluation));
+  const vio::io::Trajectory trajectory = vio::run::WholeTrajectory(segments);
+  summary.Set("evaluation_whole_run", dataset->groundtruth().empty() || trajectory.empty()
+                                          ? vio::io::Json()
+                                          : WholeRunEvaluation(*dataset, trajectory));
   if (Status s = vio::io::WriteJsonFile((out_dir / "summary.json").string(), summary); !s.ok()) return s;
   std::printf("%s\n", summary.Dump().c_str());
   return Status::Ok();

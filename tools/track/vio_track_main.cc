@@ -20,14 +20,13 @@
 #include <string>
 #include <vector>
 
-#include <time.h>
-
 #include <gflags/gflags.h>
 #include <glog/logging.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vio/core/cpu_time.h"
 #include "vio/core/pose_interpolation.h"
 #include "vio/core/stats.h"
 #include "vio/core/time.h"
@@ -53,14 +52,6 @@ namespace {
 namespace fs = std::filesystem;
 using vio::Status;
 using vio::StatusOr;
-
-/// CPU time of the calling thread (ms): unlike wall time it does not count time the thread waited
-/// for a core, so the figure holds on a loaded machine.
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 /// Points drawn per track: enough to show direction without clutter.
 constexpr size_t kTrailLength = 10;
@@ -192,9 +183,9 @@ Status Run() {
     for (size_t i = 0; i < images.size(); ++i) {
       const cv::Mat image = cv::imread(images[i].path, cv::IMREAD_UNCHANGED);
       const auto start = std::chrono::steady_clock::now();
-      const double cpu_start = ThreadCpuMs();
+      const double cpu_start = vio::ThreadCpuMs();
       auto frame = tracker->Process(vio::NsToSeconds(images[i].t_ns), image);
-      const double ms = ThreadCpuMs() - cpu_start;
+      const double ms = vio::ThreadCpuMs() - cpu_start;
       const double wall_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       if (!frame.ok()) {

@@ -2,6 +2,9 @@
 
 #include <sys/resource.h>
 
+#include <fstream>
+#include <string>
+
 namespace vio::io {
 
 double PeakRssMb() {
@@ -12,6 +15,20 @@ double PeakRssMb() {
 #else
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // KiB on Linux
 #endif
+}
+
+double CurrentRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      double kib = 0.0;
+      status >> kib;
+      return kib / 1024.0;
+    }
+    status.ignore(1 << 12, '\n');
+  }
+  return 0.0;
 }
 
 }  // namespace vio::io

@@ -59,18 +59,24 @@ Status WriteTimingCsv(const std::string& path, const std::vector<FrameRow>& rows
 
 double WallSecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder,
-                     const std::vector<std::string>& camera_names, TimestampNs origin_ns) {
-  const std::vector<Segment>& segments = recorder.segments();
+vio::io::Trajectory WholeTrajectory(const std::vector<Segment>& segments,
+                                    std::vector<vio::io::VelocityAndBiases>* states) {
   vio::io::Trajectory trajectory;
-  std::vector<vio::io::VelocityAndBiases> states;
   for (const Segment& s : segments) {
     for (size_t i = 0; i < s.poses.size(); ++i) {
       if (!trajectory.empty() && s.poses[i].t_ns <= trajectory.back().t_ns) continue;
       trajectory.push_back(s.poses[i]);
-      states.push_back(s.states[i]);
+      if (states != nullptr) states->push_back(s.states[i]);
     }
   }
+  return trajectory;
+}
+
+Status WriteRunFiles(const std::string& out_dir, const RunRecorder& recorder,
+                     const std::vector<std::string>& camera_names, TimestampNs origin_ns) {
+  const std::vector<Segment>& segments = recorder.segments();
+  std::vector<vio::io::VelocityAndBiases> states;
+  const vio::io::Trajectory trajectory = WholeTrajectory(segments, &states);
   const fs::path out(out_dir);
   if (Status s = vio::io::WriteTum((out / "trajectory.tum").string(), trajectory); !s.ok()) return s;
   if (Status s = vio::io::WriteEurocCsv((out / "trajectory.csv").string(), trajectory, states); !s.ok()) return s;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -28,6 +29,16 @@ using Clock = std::chrono::steady_clock;
 struct FrameRow {
   vio::TimestampNs t_cam_ns = 0;
   vio::PipelineFrameOutput output;
+};
+
+/// Per minute of camera data: memory and per-frame time (wall and the pipeline thread's processor
+/// time, PipelineTimes::total_ms / total_cpu_ms).
+struct MinuteStats {
+  double peak_rss_mb = 0.0;
+  double rss_mb = 0.0;
+  int frames = 0;
+  double frame_ms_mean = 0.0;
+  double frame_cpu_ms_mean = 0.0;
 };
 
 /// A stretch of tracking between two (re-)initializations; its poses share one world frame.
@@ -65,9 +76,10 @@ class RunRecorder {
     if (o.stage == vio::PipelineStage::kReset) in_segment_ = false;
     ++frames_since_progress_;
     if (o.t_cam >= next_progress_t_) LogProgress(o);
-    while (o.t_cam - *first_t_ >= 60.0 * (peak_rss_mb_by_minute_.size() + 1)) {
-      peak_rss_mb_by_minute_.push_back(vio::io::PeakRssMb());
-    }
+    minute_wall_ms_ += o.times.total_ms;
+    minute_cpu_ms_ += o.times.total_cpu_ms;
+    ++minute_frames_;
+    while (o.t_cam - *first_t_ >= 60.0 * (minutes_.size() + 1)) CloseMinute();
   }
 
   const std::vector<FrameRow>& rows() const { return rows_; }
@@ -78,12 +90,24 @@ class RunRecorder {
   std::optional<double> init_wall_s() const { return init_wall_s_; }
   const std::string& last_init_reason() const { return last_init_reason_; }
   const std::string& last_init_message() const { return last_init_message_; }
-  /// Peak RSS (MiB) when each whole minute of camera data had been processed.
-  const std::vector<double>& peak_rss_mb_by_minute() const { return peak_rss_mb_by_minute_; }
+  /// Memory and frame times of each whole minute of camera data.
+  const std::vector<MinuteStats>& minutes() const { return minutes_; }
   /// Frames spent initializing, by the initializer's reason after each ("none": no attempt failed).
   const std::map<std::string, int>& init_reason_frames() const { return init_reason_frames_; }
 
  private:
+  void CloseMinute() {
+    MinuteStats m;
+    m.peak_rss_mb = vio::io::PeakRssMb();
+    m.rss_mb = vio::io::CurrentRssMb();
+    m.frames = minute_frames_;
+    m.frame_ms_mean = minute_frames_ > 0 ? minute_wall_ms_ / minute_frames_ : NAN;
+    m.frame_cpu_ms_mean = minute_frames_ > 0 ? minute_cpu_ms_ / minute_frames_ : NAN;
+    minutes_.push_back(m);
+    minute_wall_ms_ = minute_cpu_ms_ = 0.0;
+    minute_frames_ = 0;
+  }
+
   void AddEstimate(const vio::PipelineFrameOutput& o) {
     const vio::EstimatorFrameOutput& e = *o.estimate;
     if (!in_segment_) {
@@ -145,11 +169,18 @@ class RunRecorder {
   std::string last_init_reason_ = "none";
   std::string last_init_message_;
   std::map<std::string, int> init_reason_frames_;
-  std::vector<double> peak_rss_mb_by_minute_;
+  std::vector<MinuteStats> minutes_;
+  double minute_wall_ms_ = 0.0;
+  double minute_cpu_ms_ = 0.0;
+  int minute_frames_ = 0;
   double next_progress_t_ = -1e300;
   int frames_since_progress_ = 0;
   double last_progress_wall_ = 0.0;
 };
+
+/// Every segment's poses (and states) in one increasing stamp order: the written trajectory.
+vio::io::Trajectory WholeTrajectory(const std::vector<Segment>& segments,
+                                    std::vector<vio::io::VelocityAndBiases>* states = nullptr);
 
 /// trajectory.tum and trajectory.csv (every segment's poses, one increasing stamp order),
 /// calibration.csv (one row per frame and camera; `camera_names[i]`: the dataset name, cam0, ...,
