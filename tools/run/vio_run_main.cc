@@ -405,7 +405,7 @@ Status Run() {
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
 
   std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
-  for (const MinuteStats& m : recorder.minutes()) {
+  for (const vio::run::MinuteStats& m : recorder.minutes()) {
     peak_by_minute.push_back(m.peak_rss_mb);
     rss_by_minute.push_back(m.rss_mb);
     frame_ms_by_minute.push_back(m.frame_ms_mean);

@@ -666,7 +666,7 @@ void VioPipeline::Impl::StartCarrying(const EstimatorFrameOutput& last_good) {
   c.state.v_w_b = last_good.v_w_b;
   c.bg = last_good.bg;
   c.ba = last_good.ba;
-  c.td = last_good.td;
+  c.td = last_good.camera0().td;
   carried = std::move(c);
 }
 
