@@ -45,7 +45,7 @@ Status ReadFrontendOptions(const YamlReader& reader, FrontendOptions* options) {
 }
 
 YAML::Node FrontendOptionsToYaml(const FrontendOptions& options) {
-  return FieldTableToYaml(options, [](auto* o, auto&& visit) { VisitFields(o, visit); });
+  return FieldTableToYaml([](auto* o, auto&& visit) { VisitFields(o, visit); }, options);
 }
 
 }  // namespace vio::io

@@ -48,7 +48,7 @@ Status ReadMsckfOptions(const YamlReader& reader, MsckfOptions* options) {
 }
 
 YAML::Node MsckfOptionsToYaml(const MsckfOptions& options) {
-  return FieldTableToYaml(options, [](auto* o, auto&& visit) { VisitFields(o, visit); });
+  return FieldTableToYaml([](auto* o, auto&& visit) { VisitFields(o, visit); }, options);
 }
 
 }  // namespace vio::io

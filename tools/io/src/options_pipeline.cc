@@ -1,8 +1,8 @@
 #include "vio/io/options_pipeline.h"
 
 #include <string>
-#include <vector>
 
+#include "options_table.h"
 #include "vio/io/options_backend.h"
 #include "vio/io/options_frontend.h"
 #include "vio/io/options_initializer.h"
@@ -38,39 +38,8 @@ void VisitFields(RecoveryOptions* o, Visitor&& visit) {
   visit("max_carry_s", &o->max_carry_s);
 }
 
-/// Reads the fields of `structs` (each with its VisitFields table) from one mapping, which may
-/// hold no other key; each struct is validated.
-template <typename... Structs>
-Status ReadSection(const YamlReader& reader, const char* section, Structs*... structs) {
-  std::vector<std::string> known;
-  Status status = Status::Ok();
-  const auto read = [&](auto* options) {
-    auto result = *options;
-    VisitFields(&result, [&](const char* key, auto* field) {
-      known.push_back(key);
-      if (status.ok()) status = reader.Get(key, field);
-    });
-    if (status.ok()) {
-      if (Status s = result.Validate(); !s.ok())
-        status = Status::Error(reader.source() + ": " + section + ": " + s.message());
-    }
-    if (status.ok()) *options = result;
-  };
-  (read(structs), ...);
-  if (!status.ok()) return status;
-  return reader.CheckKnownKeys(known);
-}
-
-/// One mapping holding the fields of `structs`.
-template <typename... Structs>
-YAML::Node SectionToYaml(Structs... structs) {
-  YAML::Node node(YAML::NodeType::Map);
-  const auto write = [&](auto* options) {
-    VisitFields(options, [&](const char* key, auto* field) { node[key] = *field; });
-  };
-  (write(&structs), ...);
-  return node;
-}
+/// The tables of this file, for options_table.h.
+constexpr auto kVisitFields = [](auto* o, auto&& visit) { VisitFields(o, visit); };
 
 }  // namespace
 
@@ -83,10 +52,11 @@ Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
   if (Status s = ReadInitializerOptions(reader.Child(kInitializer), &options->initializer); !s.ok()) return s;
   if (Status s = ReadBackendOptions(reader.Child(kBackend), &options->backend); !s.ok()) return s;
   if (Status s = ReadMsckfOptions(reader.Child(kMsckf), &options->msckf); !s.ok()) return s;
-  if (Status s = ReadSection(reader.Child(kImu), kImu, &options->imu_noise_scale, &options->imu_range); !s.ok()) {
+  if (Status s = ReadFieldTable(reader.Child(kImu), kVisitFields, &options->imu_noise_scale, &options->imu_range);
+      !s.ok()) {
     return s;
   }
-  return ReadSection(reader.Child(kRecovery), kRecovery, &options->recovery);
+  return ReadFieldTable(reader.Child(kRecovery), kVisitFields, &options->recovery);
 }
 
 StatusOr<PipelineOptions> LoadPipelineOptions(const std::string& path) {
@@ -105,8 +75,8 @@ YAML::Node PipelineOptionsToYaml(const PipelineOptions& options) {
   node[kInitializer] = InitializerOptionsToYaml(options.initializer);
   node[kBackend] = BackendOptionsToYaml(options.backend);
   node[kMsckf] = MsckfOptionsToYaml(options.msckf);
-  node[kImu] = SectionToYaml(options.imu_noise_scale, options.imu_range);
-  node[kRecovery] = SectionToYaml(options.recovery);
+  node[kImu] = FieldTableToYaml(kVisitFields, options.imu_noise_scale, options.imu_range);
+  node[kRecovery] = FieldTableToYaml(kVisitFields, options.recovery);
   return node;
 }
 

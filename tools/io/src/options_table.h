@@ -4,6 +4,7 @@
 // drift apart: shared by the options_*.cc mappings of flat sections.
 
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -13,32 +14,41 @@
 
 namespace vio::io {
 
-/// Reads the fields present in `reader` over *options, rejects unknown keys, then validates; the
-/// error names file, key path and field.
-template <typename Options, typename VisitFieldsFn>
-Status ReadFieldTable(const YamlReader& reader, VisitFieldsFn visit_fields, Options* options) {
-  Options result = *options;
+/// Reads the fields present in `reader` over each of *options (one mapping may hold the fields of
+/// several structs, each with its table), rejects unknown keys, then validates each; the error
+/// names file, key path and field. Nothing is changed unless everything is valid.
+template <typename VisitFieldsFn, typename... Options>
+Status ReadFieldTable(const YamlReader& reader, VisitFieldsFn visit_fields, Options*... options) {
+  std::tuple<Options...> results(*options...);
   std::vector<std::string> known;
   Status status = Status::Ok();
-  visit_fields(&result, [&](const char* key, auto* field) {
-    known.push_back(key);
-    if (status.ok()) status = reader.Get(key, field);
-  });
+  const auto read = [&](auto* result) {
+    visit_fields(result, [&](const char* key, auto* field) {
+      known.push_back(key);
+      if (status.ok()) status = reader.Get(key, field);
+    });
+  };
+  std::apply([&](auto&... r) { (read(&r), ...); }, results);
   if (!status.ok()) return status;
   if (Status s = reader.CheckKnownKeys(known); !s.ok()) return s;
-  if (Status s = result.Validate(); !s.ok()) {
-    return Status::Error(reader.source() + ": " + reader.key_path() + ": " + s.message());
-  }
-  *options = result;
+  const auto validate = [&](const auto& result) {
+    if (!status.ok()) return;
+    if (Status s = result.Validate(); !s.ok()) {
+      status = Status::Error(reader.source() + ": " + reader.key_path() + ": " + s.message());
+    }
+  };
+  std::apply([&](const auto&... r) { (validate(r), ...); }, results);
+  if (!status.ok()) return status;
+  std::tie(*options...) = results;
   return Status::Ok();
 }
 
-/// Every field of the table as a mapping.
-template <typename Options, typename VisitFieldsFn>
-YAML::Node FieldTableToYaml(const Options& options, VisitFieldsFn visit_fields) {
-  Options copy = options;
+/// Every field of the tables as one mapping.
+template <typename VisitFieldsFn, typename... Options>
+YAML::Node FieldTableToYaml(VisitFieldsFn visit_fields, const Options&... options) {
   YAML::Node node(YAML::NodeType::Map);
-  visit_fields(&copy, [&](const char* key, auto* field) { node[key] = *field; });
+  const auto write = [&](auto copy) { visit_fields(&copy, [&](const char* key, auto* field) { node[key] = *field; }); };
+  (write(options), ...);
   return node;
 }
 
