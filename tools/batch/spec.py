@@ -279,7 +279,10 @@ def make_plan(spec, out_dir, build_dir):
                                 jid = f"run/{backend}/{stem}/{tail}"
                                 cmd = [os.path.join(tools, "run", "vio_run"), "--dataset", data_dir,
                                        "--out", os.path.join(out_dir, "jobs", jid, "out"), "--config", config,
-                                       f"--time_shift_ms={applied:.17g}"] + BACKENDS[backend]
+                                       f"--time_shift_ms={applied:.17g}",
+                                       # A batch runs jobs side by side (--cores); a decoding thread
+                                       # per job would take more than the one core each job is given.
+                                       "--prefetch_images=0"] + BACKENDS[backend]
                                 if spec.max_seconds > 0:
                                     cmd.append(f"--max_seconds={spec.max_seconds:.17g}")
                                 jobs.append(dict(common, id=jid, mode="run", backend=backend,
