@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include <glog/logging.h>
 #include <Eigen/Eigenvalues>
 
 #include "vio/core/parallax.h"
@@ -235,6 +236,8 @@ void Initializer::Attempt(const ImuBuffer& imu) {
     result_.total_compute_ms += times.total_ms;
     result_.reason = reason;
     result_.message = message;
+    VLOG(1) << "initializer attempt " << result_.attempts << " after " << result_.data_time_s << " s of data ("
+            << window_.size() << " frames): " << ToString(reason) << ": " << message;
     if (reason != InitFailure::kNone && reason != InitFailure::kNotConverged) {
       previous_.reset();
       agreeing_attempts_ = 0;

@@ -140,8 +140,10 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   const auto& imu = data.imu();
   vio::ImuBuffer buffer;
   for (const vio::TrackedFrame& tracked_frame : tracked.frames) {
+    // A start selects frames by their recorded stamps, so that every shift replays the same images
+    // and only the time offset differs between them.
+    if (tracked_frame.t < t0) continue;
     const double t_cam = tracked_frame.t + shift_s;
-    if (t_cam < t0) continue;
     while (next_imu < imu.size() && vio::NsToSeconds(imu[next_imu].t_ns) <= t_cam) {
       if (vio::NsToSeconds(imu[next_imu].t_ns) >= t0 - 1.0) {
         vio::ImuSample s;
