@@ -284,10 +284,23 @@ vio::io::Json FaultsJson(const vio::io::EurocDataset& dataset, const vio::io::Pl
       .Set("refused", played.frames_refused)
       .Set("without_features", without_features)
       .Set("rejected_by_stage", std::move(rejected_json));
+  // Per camera, by name: a camera that went silent or sent stamps backwards.
+  vio::io::Json cameras = vio::io::Json::Object();
+  for (size_t k = 0; k < stats.cameras.size(); ++k) {
+    const vio::CameraStats& c = stats.cameras[k];
+    vio::io::Json camera = vio::io::Json::Object();
+    camera.Set("frames_received", c.frames_received)
+        .Set("frames_out_of_order", c.frames_out_of_order)
+        .Set("silences", c.silences)
+        .Set("silent_at_end", c.silent)
+        .Set("longest_silence_s", c.longest_silence_s);
+    cameras.Set(dataset.calibration().cameras[k].name, std::move(camera));
+  }
   vio::io::Json json = vio::io::Json::Object();
   json.Set("rows_skipped_by_reason", std::move(read))
       .Set("imu", std::move(imu))
       .Set("frames", std::move(frames))
+      .Set("cameras", std::move(cameras))
       .Set("resets", stats.resets)
       .Set("world_frame_continuations", stats.world_frame_continuations);
   return json;

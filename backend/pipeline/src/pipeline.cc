@@ -137,7 +137,10 @@ struct VioPipeline::Impl {
         initializer(std::move(initializer_in)),
         estimator(std::move(estimator_in)),
         last_enqueued_t(sensors.cameras.size()),
-        last_tracked_t(sensors.cameras.size()) {}
+        last_tracked_t(sensors.cameras.size()),
+        last_heard_imu_t(sensors.cameras.size()) {
+    stats.cameras.resize(sensors.cameras.size());
+  }
 
   int num_cameras() const { return static_cast<int>(sensors.cameras.size()); }
   Status Enqueue(Pending pending);
@@ -164,6 +167,10 @@ struct VioPipeline::Impl {
   void NoteImuGap(const ImuSample& sample);
   /// Counts the gaps the estimator has now taken up to the state at t_imu.
   void CountBridgedGaps(double t_imu);
+  /// Marks the cameras silent for too long at IMU time t_imu (CameraStats).
+  void NoteSilentCameras(double t_imu);
+  /// A frame of `camera` at stamp t_cam was accepted: ends its silence.
+  void NoteCameraHeard(int camera, double t_cam);
   /// Starts carrying `last_good` forward (RecoveryOptions::continue_world_frame).
   void StartCarrying(const EstimatorFrameOutput& last_good);
   /// Carries the last good state forward to `frame`'s IMU time and remembers it there.
@@ -189,6 +196,9 @@ struct VioPipeline::Impl {
   std::optional<std::pair<double, int>> last_processed;
   /// Per camera: stamp of the last frame the tracker (or the caller) delivered tracked.
   std::vector<std::optional<double>> last_tracked_t;
+  /// Per camera: IMU time of its last accepted frame (stamp + the sensors' td guess), or of the
+  /// first frame of any camera before its own first: silence is measured from it.
+  std::vector<std::optional<double>> last_heard_imu_t;
   /// The one IMU buffer: frame release and the gyro prior here, read (never copied) by the
   /// initializer and the estimator; trimmed to what the oldest frame still in play may need.
   ImuBuffer imu;
@@ -276,6 +286,7 @@ Status VioPipeline::AddImu(const ImuSample& sample) {
     ++p.stats.imu_rejected;
     return added;
   }
+  p.NoteSilentCameras(sample.t);
   if (p.tracking) p.estimator->Propagate(p.imu);
   p.TrimImu();
   p.ProcessReady(false);
@@ -343,6 +354,7 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
   if (!std::isfinite(pending.t)) return Status::Error(name + ": time is not finite");
   std::optional<double>& last_t = last_enqueued_t[pending.camera];
   if (last_t && !(pending.t > *last_t)) {
+    ++stats.cameras[pending.camera].frames_out_of_order;
     return Status::Error(name + " at t = " + SecondsText(pending.t) + " s: not after the previous frame (" +
                          SecondsText(*last_t) + " s)");
   }
@@ -355,11 +367,14 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
   }
   const std::pair<double, int> key(pending.t, pending.camera);
   if (last_processed && key < *last_processed) {
+    ++stats.cameras[pending.camera].frames_out_of_order;
     return Status::Error(name + " at t = " + SecondsText(pending.t) + " s: arrived after a later frame (" +
                          SecondsText(last_processed->first) + " s) was processed");
   }
   last_t = pending.t;
   ++stats.frames_received;
+  ++stats.cameras[pending.camera].frames_received;
+  NoteCameraHeard(pending.camera, pending.t);
   // In (stamp, camera) order: cameras deliver on their own schedules.
   auto at = queue.end();
   while (at != queue.begin() && key < std::make_pair(std::prev(at)->t, std::prev(at)->camera)) --at;
@@ -654,6 +669,36 @@ void VioPipeline::Impl::CountBridgedGaps(double t_imu) {
   while (!open_gaps.empty() && open_gaps.front().second <= t_imu) {
     ++stats.imu_gaps_bridged;
     open_gaps.pop_front();
+  }
+}
+
+void VioPipeline::Impl::NoteSilentCameras(double t_imu) {
+  for (int camera = 0; camera < num_cameras(); ++camera) {
+    const std::optional<double>& heard = last_heard_imu_t[camera];
+    if (!heard) continue;  // no camera has sent yet
+    CameraStats& c = stats.cameras[camera];
+    const double silence = t_imu - *heard;
+    c.longest_silence_s = std::max(c.longest_silence_s, silence);
+    if (c.silent || !(silence > kSilentCameraPeriods / sensors.cameras[camera].rate_hz)) continue;
+    c.silent = true;
+    ++c.silences;
+    LOG(WARNING) << sensors.cameras[camera].name << " is silent: no frame for " << SecondsText(silence)
+                 << " s of IMU (at t_imu = " << SecondsText(t_imu) << " s)";
+  }
+}
+
+void VioPipeline::Impl::NoteCameraHeard(int camera, double t_cam) {
+  const double t_imu = CameraToImuTime(t_cam, sensors.cameras[camera].td);
+  CameraStats& c = stats.cameras[camera];
+  if (last_heard_imu_t[camera]) c.longest_silence_s = std::max(c.longest_silence_s, t_imu - *last_heard_imu_t[camera]);
+  if (c.silent) {
+    LOG(INFO) << sensors.cameras[camera].name << " sends again at t_cam = " << SecondsText(t_cam) << " s";
+  }
+  c.silent = false;
+  last_heard_imu_t[camera] = std::max(t_imu, last_heard_imu_t[camera].value_or(t_imu));
+  // The cameras that have not sent yet are silent from the first frame of any camera on.
+  for (std::optional<double>& heard : last_heard_imu_t) {
+    if (!heard) heard = t_imu;
   }
 }
 

@@ -121,16 +121,24 @@ TrackedFrame ForPipeline(TrackedFrame f, int camera) {
   return f;
 }
 
-TEST(PipelineMultiCamera, EstimatorGetsBothCamerasInStampOrderInitializerCameraZeroOnly) {
-  const sim::SimulatedSequence seq = TwoCameraSequence();
+/// Both cameras' frames that `keep` accepts, for the pipeline, in stamp order.
+template <typename Keep>
+std::vector<TrackedFrame> BothCameras(const sim::SimulatedSequence& seq, Keep&& keep) {
   std::vector<TrackedFrame> frames;
   for (int camera : {0, 1}) {
     for (const TrackedFrame& f : sim::ToTrackedFrames(seq, camera, sim::PixelSource::kNoisy)) {
-      frames.push_back(ForPipeline(f, camera));
+      TrackedFrame tagged = ForPipeline(f, camera);
+      if (keep(tagged)) frames.push_back(std::move(tagged));
     }
   }
   std::stable_sort(frames.begin(), frames.end(),
                    [](const TrackedFrame& a, const TrackedFrame& b) { return a.t < b.t; });
+  return frames;
+}
+
+TEST(PipelineMultiCamera, EstimatorGetsBothCamerasInStampOrderInitializerCameraZeroOnly) {
+  const sim::SimulatedSequence seq = TwoCameraSequence();
+  const std::vector<TrackedFrame> frames = BothCameras(seq, [](const TrackedFrame&) { return true; });
   std::vector<Received> log;
   std::vector<TrackedFrame> start_frames;
   StatusOr<VioPipeline> pipeline =
@@ -240,6 +248,49 @@ TEST(PipelineMultiCamera, EstimatorReadingFewerCamerasIsRefused) {
   ASSERT_FALSE(pipeline.ok());
   EXPECT_NE(pipeline.status().message().find("reads 1 camera(s); sensors.cameras holds 2"), std::string::npos)
       << pipeline.status().message();
+}
+
+TEST(PipelineMultiCamera, CameraThatFallsSilentOrGoesBackwardsIsReportedPerCamera) {
+  const sim::SimulatedSequence seq = TwoCameraSequence();
+  // Camera 1 stops sending from 3 s to 5 s and after 8 s.
+  const std::vector<TrackedFrame> frames =
+      BothCameras(seq, [](const TrackedFrame& f) { return f.camera == 0 || !((f.t > 3.0 && f.t < 5.0) || f.t > 8.0); });
+  std::vector<Received> log;
+  std::vector<TrackedFrame> start_frames;
+  StatusOr<VioPipeline> pipeline =
+      VioPipeline::Create(Options(), Sensors(seq), std::make_unique<RecordingEstimator>(2, &log, &start_frames));
+  ASSERT_TRUE(pipeline.ok()) << pipeline.status().message();
+  const std::vector<ImuSample> imu = seq.ImuSamples();
+  size_t next_imu = 0;
+  constexpr double kEndS = 10.0;
+  bool sent_backwards = false;
+  for (const TrackedFrame& frame : frames) {
+    if (frame.t > kEndS) break;
+    for (; next_imu < imu.size() && imu[next_imu].t <= frame.t; ++next_imu)
+      ASSERT_TRUE(pipeline->AddImu(imu[next_imu]).ok());
+    ASSERT_TRUE(pipeline->AddTrackedFrame(frame).ok());
+    if (frame.camera == 1 && frame.t > 6.0 && !sent_backwards) {
+      // One camera-1 frame stamped before its previous one.
+      TrackedFrame backwards = frame;
+      backwards.t -= 0.2;
+      EXPECT_FALSE(pipeline->AddTrackedFrame(backwards).ok());
+      sent_backwards = true;
+    }
+  }
+  const PipelineStats& stats = pipeline->stats();
+  ASSERT_EQ(stats.cameras.size(), 2u);
+  const CameraStats& cam0 = stats.cameras[0];
+  const CameraStats& cam1 = stats.cameras[1];
+  EXPECT_EQ(cam0.silences, 0);
+  EXPECT_FALSE(cam0.silent);
+  EXPECT_EQ(cam0.frames_out_of_order, 0);
+  EXPECT_LT(cam0.longest_silence_s, 0.06);
+  // Silent from 3 s to 5 s, then again from 8 s to the end (10 s).
+  EXPECT_EQ(cam1.silences, 2);
+  EXPECT_TRUE(cam1.silent);
+  EXPECT_EQ(cam1.frames_out_of_order, 1);
+  EXPECT_NEAR(cam1.longest_silence_s, 2.05, 0.06);
+  EXPECT_EQ(cam0.frames_received + cam1.frames_received, stats.frames_received);
 }
 
 }  // namespace

@@ -120,6 +120,20 @@ struct PipelineFrameOutput {
   PipelineTimes times;
 };
 
+/// Per-camera input faults (PipelineStats::cameras). A camera is silent once the IMU has run on
+/// for VioPipeline::kSilentCameraPeriods of its frame period (CameraCalibration::rate_hz) past its
+/// last frame's IMU time (stamp + its td guess), or past the first frame of any camera when it
+/// never sent; its next frame ends the silence.
+struct CameraStats {
+  int frames_received = 0;  ///< Accepted into the queue.
+  /// Refused: stamp not after the camera's previous frame, or arrived after a later frame of any
+  /// camera was processed.
+  int frames_out_of_order = 0;
+  int silences = 0;                ///< Times the camera fell silent.
+  bool silent = false;             ///< Silent now.
+  double longest_silence_s = 0.0;  ///< Longest silence so far (IMU time), the current one included.
+};
+
 /// Counts since Create().
 struct PipelineStats {
   int frames_received = 0;
@@ -136,12 +150,15 @@ struct PipelineStats {
   double longest_imu_gap_s = 0.0;
   /// Re-initializations whose estimate continued the previous world frame (RecoveryOptions).
   int world_frame_continuations = 0;
+  std::vector<CameraStats> cameras;  ///< Indexed as PipelineSensors::cameras.
 };
 
 class VioPipeline {
  public:
   /// Frames waiting for IMU beyond this count are dropped, oldest first (3.2 s at 20 Hz).
   static constexpr int kMaxQueuedFrames = 64;
+  /// A camera is silent after this many of its frame periods without a frame (CameraStats).
+  static constexpr double kSilentCameraPeriods = 10.0;
 
   /// The estimator PipelineOptions::estimator names, made from `sensors` (every camera).
   static StatusOr<VioPipeline> Create(const PipelineOptions& options, const PipelineSensors& sensors);
