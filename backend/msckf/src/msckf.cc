@@ -61,6 +61,11 @@ struct Observation {
   int camera = 0;
   double t_cam = 0.0;  ///< the camera's own stamp
   Eigen::Vector2d pixel = Eigen::Vector2d::Zero();
+  /// Other cameras: the IMU's pose at the exposure relative to the interpolation of the bounding
+  /// clones (msckf::InterpolationCorrection), set when the later clone is taken; identity before
+  /// and for camera 0.
+  Pose correction;
+  bool corrected = false;
 };
 
 struct Track {
@@ -129,6 +134,9 @@ struct MsckfEstimator::Impl {
   Status PropagateTo(double t_imu, const ImuBuffer& imu);
   void AddClone(double t_cam, const ImuBuffer& imu);
   void AddObservations(const TrackedFrame& frame);
+  /// Sets the interpolation correction of the other cameras' observations exposed between
+  /// `previous` (the state at the newest clone) and the just propagated state.
+  void CorrectInterpolation(const ImuState& previous, const ImuBuffer& imu);
   std::vector<TrackKey> SelectFeatures() const;
   std::optional<PoseSource> FindPoseSource(const Observation& obs) const;
   /// The pose of an observation: the clone's, or interpolated between two (current or first estimates).
@@ -412,6 +420,23 @@ void MsckfEstimator::Impl::RestartPropagation(const ImuBuffer& imu) {
 // ---------------------------------------------------------------------------------------------
 // Features.
 
+void MsckfEstimator::Impl::CorrectInterpolation(const ImuState& previous, const ImuBuffer& imu) {
+  for (auto& [key, track] : tracks) {
+    if (key.first == 0) continue;
+    // Newest first: the observations since the previous base frame.
+    for (auto o = track.observations.rbegin(); o != track.observations.rend() && !o->corrected; ++o) {
+      const double t_exposure = CameraToImuTime(o->t_cam, cameras[o->camera].td);
+      if (t_exposure <= previous.t) break;
+      if (t_exposure > imu_state.t) continue;
+      StatusOr<Pose> correction =
+          msckf::InterpolationCorrection(previous, imu_state, t_exposure, imu, sensors.imu_noise);
+      if (!correction.ok()) continue;  // left uncorrected: the plain interpolation
+      o->correction = *correction;
+      o->corrected = true;
+    }
+  }
+}
+
 void MsckfEstimator::Impl::AddObservations(const TrackedFrame& frame) {
   const int camera = frame.camera;
   for (auto& [key, track] : tracks) {
@@ -420,7 +445,11 @@ void MsckfEstimator::Impl::AddObservations(const TrackedFrame& frame) {
   for (const FeatureObservation& f : frame.features) {
     Track& track = tracks[{camera, f.id}];
     track.lost = false;
-    track.observations.push_back(Observation{camera, frame.t, f.pixel});
+    Observation o;
+    o.camera = camera;
+    o.t_cam = frame.t;
+    o.pixel = f.pixel;
+    track.observations.push_back(o);
   }
 }
 
@@ -485,7 +514,7 @@ bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasureme
   std::vector<msckf::TriangulationView> views;
   for (const auto& [o, s] : used) {
     const CameraState& c = cameras[o->camera];
-    views.push_back({PoseAt(s, false) * c.T_b_c, c.model.get(), o->pixel});
+    views.push_back({PoseAt(s, false) * o->correction * c.T_b_c, c.model.get(), o->pixel});
   }
   msckf::TriangulationOptions topt;
   topt.max_iterations = options.triangulation_max_iterations;
@@ -506,21 +535,25 @@ bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasureme
     const Observation& o = *used[k].first;
     const PoseSource& s = used[k].second;
     const CameraState& c = cameras[o.camera];
+    // The corrected pose PoseAt * correction, written as the interpolated pose with the extrinsic
+    // correction * T_b_c: the clone and td Jacobians stay eq. 28's; the extrinsic's translation
+    // enters rotated by the correction (below).
+    const Pose T_b_c = o.correction * c.T_b_c;
     const int row = 2 * static_cast<int>(k);
     Eigen::Vector2d uv;
-    if (!msckf::ProjectPoint(PoseAt(s, false), c.T_b_c, *c.model, *p_w, &uv, nullptr)) return false;
+    if (!msckf::ProjectPoint(PoseAt(s, false), T_b_c, *c.model, *p_w, &uv, nullptr)) return false;
     r.segment<2>(row) = o.pixel - uv;
     Eigen::Vector2d uv_lin;
     msckf::ProjectionJacobians J;
     if (s.second < 0) {
-      if (!msckf::ProjectPoint(PoseAt(s, fej), c.T_b_c, *c.model, *p_w, &uv_lin, &J)) return false;
+      if (!msckf::ProjectPoint(PoseAt(s, fej), T_b_c, *c.model, *p_w, &uv_lin, &J)) return false;
       H_x.block<2, kCloneDim>(row, clones[s.first].index) += J.d_pose;
     } else {
       const Clone& c1 = clones[s.first];
       const Clone& c2 = clones[s.second];
       msckf::InterpolatedProjectionJacobians Ji;
       if (!msckf::ProjectInterpolated(fej ? c1.T_w_b_first : c1.T_w_b, fej ? c2.T_w_b_first : c2.T_w_b, s.lambda,
-                                      s.interval, c.T_b_c, *c.model, *p_w, &uv_lin, &Ji)) {
+                                      s.interval, T_b_c, *c.model, *p_w, &uv_lin, &Ji)) {
         return false;
       }
       J = Ji.projection;
@@ -530,6 +563,7 @@ bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasureme
       if (cameras[0].td_index >= 0) H_x.block<2, 1>(row, cameras[0].td_index) -= Ji.d_td_i;
     }
     H_f.middleRows<2>(row) = J.d_point;
+    J.d_extrinsic.rightCols<3>() *= o.correction.R();
     if (c.extrinsic_index >= 0) H_x.block<2, 6>(row, c.extrinsic_index) += J.d_extrinsic;
     if (c.intrinsics_index >= 0) H_x.block(row, c.intrinsics_index, 2, c.model->num_params()) += J.d_intrinsics;
   }
@@ -677,7 +711,9 @@ StatusOr<EstimatorFrameOutput> MsckfEstimator::Impl::AddBaseFrame(const TrackedF
   if (const double gap = imu.LongestGap(imu_state.t, t_imu); gap > options.max_imu_gap_s) {
     return Fail(EstimatorFailure::kImuGap, "no IMU for " + Seconds(gap) + " before the frame at " + Seconds(frame.t));
   }
+  const ImuState previous = imu_state;
   if (Status s = PropagateTo(t_imu, imu); !s.ok()) return Status::Error("msckf AddFrame(): " + s.message());
+  CorrectInterpolation(previous, imu);
   AddClone(frame.t, imu);
   AddObservations(frame);
 

@@ -2,6 +2,7 @@
 
 #include "vio/core/preintegration.h"
 #include "vio/core/so3.h"
+#include "vio/msckf/interpolation.h"
 
 namespace vio::msckf {
 namespace {
@@ -60,6 +61,21 @@ StatusOr<PropagationResult> PropagateImu(const ImuState& state, const ImuState& 
   out.Q = G * pre->covariance() * G.transpose();
   out.Q = 0.5 * (out.Q + out.Q.transpose()).eval();
   return out;
+}
+
+StatusOr<Pose> InterpolationCorrection(const ImuState& start, const ImuState& end, double t, const ImuBuffer& imu,
+                                       const ImuNoise& noise) {
+  if (!(t > start.t && t <= end.t)) {
+    return Status::Error("InterpolationCorrection: time not in the interval (start, end]");
+  }
+  StatusOr<ImuPreintegration> pre =
+      ImuPreintegration::Create(imu.Slice(start.t, t), start.t, t, noise, start.bg, start.ba);
+  if (!pre.ok()) return pre.status();
+  const NavState at = pre->Predict(NavState{start.q_w_b, start.p_w_b, start.v_w_b}, start.bg, start.ba, GravityWorld());
+  const double lambda = (t - start.t) / (end.t - start.t);
+  const Pose interpolated =
+      InterpolatePose(Pose(start.q_w_b, start.p_w_b), Pose(end.q_w_b, end.p_w_b), lambda, nullptr);
+  return interpolated.Inverse() * Pose(at.q_w_b.normalized(), at.p_w_b);
 }
 
 }  // namespace vio::msckf

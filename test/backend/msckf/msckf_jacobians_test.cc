@@ -275,5 +275,35 @@ TEST(MsckfPropagation, FirstEstimateTransitionKeepsTheUnobservableDirections) {
   EXPECT_GT((plain->Phi * Nullspace(first) - Nullspace(plain->state)).norm(), 1e-4);
 }
 
+// A non-base camera's pose between two clones: the interpolation times the correction is the IMU's
+// pose at that time (the correction is identity at the later clone and not on curved motion).
+TEST(MsckfPropagation, InterpolationCorrectionGivesTheImuPoseBetweenClones) {
+  std::mt19937_64 rng(16);
+  const ImuNoise noise;
+  const ImuBuffer imu = RandomImu(&rng);
+  const ImuState start = RandomState(&rng);
+  const double interval = 0.05;  // s, as between 20 Hz clones
+  const StatusOr<PropagationResult> end = PropagateImu(start, start, start.t + interval, imu, noise);
+  ASSERT_TRUE(end.ok()) << end.status().message();
+  const Pose T1(start.q_w_b, start.p_w_b);
+  const Pose T2(end->state.q_w_b, end->state.p_w_b);
+  for (const double lambda : {0.3, 0.6}) {
+    const double t = start.t + lambda * interval;
+    const StatusOr<Pose> correction = InterpolationCorrection(start, end->state, t, imu, noise);
+    ASSERT_TRUE(correction.ok()) << correction.status().message();
+    const StatusOr<PropagationResult> at = PropagateImu(start, start, t, imu, noise);
+    ASSERT_TRUE(at.ok());
+    const Pose corrected = InterpolatePose(T1, T2, lambda, nullptr) * *correction;
+    EXPECT_LT(Difference(Pose(at->state.q_w_b, at->state.p_w_b), corrected).norm(), 1e-9) << lambda;
+    // The plain interpolation misses the curvature of the motion.
+    EXPECT_GT(Difference(Pose(), *correction).norm(), 1e-6) << lambda;
+  }
+  const StatusOr<Pose> at_end = InterpolationCorrection(start, end->state, end->state.t, imu, noise);
+  ASSERT_TRUE(at_end.ok());
+  EXPECT_LT(Difference(Pose(), *at_end).norm(), 1e-9);
+  EXPECT_FALSE(InterpolationCorrection(start, end->state, start.t, imu, noise).ok());
+  EXPECT_FALSE(InterpolationCorrection(start, end->state, end->state.t + 0.01, imu, noise).ok());
+}
+
 }  // namespace
 }  // namespace vio::msckf

@@ -18,7 +18,11 @@
 //   4. the oldest clone is marginalized when there are more than max_clones (its rows and columns
 //      dropped once its features have been used).
 // Observations of other cameras (FeatureObservation::camera > 0) are kept until a clone follows
-// their exposure; their pose is then interpolated.
+// their exposure; their pose is then interpolated, times the IMU's correction of the interpolation
+// (msckf::InterpolationCorrection, computed once when the later clone is taken and then held
+// fixed): the plain SO(3) x R3 interpolation misses the motion's curvature between clones (0.2 mm,
+// 0.02 deg rms on EuRoC V1_01 motion), which biased a second camera's extrinsic translation by
+// 2 cm, 11 sigma, with noise-free pixels.
 //
 // Observability: first-estimate Jacobians (MsckfOptions::first_estimate_jacobians, default on).
 // The transition matrix of each interval is evaluated at the first estimates of its two end

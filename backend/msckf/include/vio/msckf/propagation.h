@@ -17,6 +17,7 @@
 
 #include "vio/core/imu.h"
 #include "vio/core/imu_buffer.h"
+#include "vio/core/se3.h"
 #include "vio/core/status.h"
 #include "vio/msckf/state.h"
 
@@ -35,5 +36,13 @@ struct PropagationResult {
 /// `state` itself without first-estimate Jacobians); the end of Phi is the propagated state.
 StatusOr<PropagationResult> PropagateImu(const ImuState& state, const ImuState& linearization_start, double t_end,
                                          const ImuBuffer& imu, const ImuNoise& noise);
+
+/// The IMU's pose at IMU time `t` (start.t < t <= end.t, `end` propagated from `start`) relative to
+/// the SO(3) x R3 interpolation of the two end poses at the same fraction (vio/msckf/interpolation.h):
+/// T_w_interp^-1 T_w_imu(t). Right-multiplied on the interpolated pose of two clones it removes the
+/// interpolation's error on curved motion (unmodelled, it biases a non-base camera's weakly
+/// observable extrinsic translation by centimetres: README, MSCKF row).
+StatusOr<Pose> InterpolationCorrection(const ImuState& start, const ImuState& end, double t, const ImuBuffer& imu,
+                                       const ImuNoise& noise);
 
 }  // namespace vio::msckf
