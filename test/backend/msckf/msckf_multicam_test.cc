@@ -91,8 +91,9 @@ Result RunRig(const Rig& rig, bool with_camera1) {
   return r;
 }
 
-// Measured (seed 2, Release): camera 1 ends at 0.05 deg, 0.9 cm, 0.36 ms from the truth (from 2 deg,
-// 3 cm, 10 ms), camera 0's td at 0.37 ms; ATE 0.015 m with both cameras, 0.054 m with camera 0 alone.
+// Measured (seed 2, Release, with the IMU's interpolation correction): camera 1 ends at 0.05 deg,
+// 0.9 cm, 0.40 ms from the truth (from 2 deg, 3 cm, 10 ms), camera 0's td at 0.41 ms; ATE 0.015 m
+// with both cameras, 0.054 m with camera 0 alone.
 TEST(MsckfMultiCamera, AsynchronousSecondCameraIsInterpolatedAndCalibrated) {
   const Rig rig = TwoCameraCircle(/*seed=*/2, /*with_camera1=*/true);
   const Result both = RunRig(rig, true);
