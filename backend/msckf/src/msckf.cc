@@ -73,6 +73,11 @@ struct Track {
   bool lost = false;
 };
 
+/// correction * T_b_c (camera 0 and uncorrected observations: T_b_c itself, bit for bit).
+Pose CorrectedExtrinsic(const Observation& o, const CameraState& camera) {
+  return o.corrected ? o.correction * camera.T_b_c : camera.T_b_c;
+}
+
 /// Tracks are per camera: each camera's tracker numbers its features on its own.
 using TrackKey = std::pair<int, FeatureId>;
 
@@ -514,7 +519,7 @@ bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasureme
   std::vector<msckf::TriangulationView> views;
   for (const auto& [o, s] : used) {
     const CameraState& c = cameras[o->camera];
-    views.push_back({PoseAt(s, false) * o->correction * c.T_b_c, c.model.get(), o->pixel});
+    views.push_back({PoseAt(s, false) * CorrectedExtrinsic(*o, c), c.model.get(), o->pixel});
   }
   msckf::TriangulationOptions topt;
   topt.max_iterations = options.triangulation_max_iterations;
@@ -538,7 +543,7 @@ bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasureme
     // The corrected pose PoseAt * correction, written as the interpolated pose with the extrinsic
     // correction * T_b_c: the clone and td Jacobians stay eq. 28's; the extrinsic's translation
     // enters rotated by the correction (below).
-    const Pose T_b_c = o.correction * c.T_b_c;
+    const Pose T_b_c = CorrectedExtrinsic(o, c);
     const int row = 2 * static_cast<int>(k);
     Eigen::Vector2d uv;
     if (!msckf::ProjectPoint(PoseAt(s, false), T_b_c, *c.model, *p_w, &uv, nullptr)) return false;
@@ -563,7 +568,7 @@ bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasureme
       if (cameras[0].td_index >= 0) H_x.block<2, 1>(row, cameras[0].td_index) -= Ji.d_td_i;
     }
     H_f.middleRows<2>(row) = J.d_point;
-    J.d_extrinsic.rightCols<3>() *= o.correction.R();
+    if (o.corrected) J.d_extrinsic.rightCols<3>() *= o.correction.R();
     if (c.extrinsic_index >= 0) H_x.block<2, 6>(row, c.extrinsic_index) += J.d_extrinsic;
     if (c.intrinsics_index >= 0) H_x.block(row, c.intrinsics_index, 2, c.model->num_params()) += J.d_intrinsics;
   }
