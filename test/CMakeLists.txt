@@ -15,6 +15,15 @@ set(VIO_SANITIZE_SUBSET
   affine_alignment_test corner_response_test feature_tracker_test
   sfm_test
   factors_test marginalization_test estimator_input_test pose_manifold_test)
+# Its part that CI builds and runs (label "sanitize_ci", target sanitize_ci_subset; .ci/run via
+# scripts/test_sanitize.sh --ci): the suites that need only vio_core, vio_io and vio_eval, and the
+# replays of the harnesses over vio_io. Chosen by compile cost: everything past these pulls in Ceres
+# and the estimator, which is most of the ASan compile time on a 2-core machine (README, "Sanitizers").
+set(VIO_SANITIZE_CI_SUBSET
+  camera_test imu_buffer_test imu_test pose_interpolation_test preintegration_test se3_test so3_test stats_test
+  status_test
+  csv_test dataset_player_test euroc_test image_prefetch_test timeshift_test yaml_util_test
+  json_test trajectory_io_test)
 
 # One executable per *_test.cc; LIBS are linked besides GTest; LABELS go to every test case (e.g.
 # "threaded": the cases to run under ThreadSanitizer).
@@ -29,6 +38,9 @@ function(vio_add_gtest src)
   if(name IN_LIST VIO_SANITIZE_SUBSET)
     list(APPEND labels sanitize)
   endif()
+  if(name IN_LIST VIO_SANITIZE_CI_SUBSET)
+    list(APPEND labels sanitize_ci)
+  endif()
   if(labels)
     list(APPEND properties LABELS "${labels}")
   endif()
@@ -39,7 +51,8 @@ add_library(vio_test_util INTERFACE)
 target_include_directories(vio_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vio_test_util INTERFACE VIO_DEFAULT_DATA_DIR="${VIO_SHARED_DATA_DIR}")
 
-add_custom_target(sanitize_subset)  # the subset's executables; test/fuzz adds its replays
+add_custom_target(sanitize_subset)  # the subsets' executables; test/fuzz adds its replays
+add_custom_target(sanitize_ci_subset)
 
 file(GLOB TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area ${TEST_AREAS})
@@ -49,6 +62,7 @@ foreach(area ${TEST_AREAS})
 endforeach()
 
 add_dependencies(sanitize_subset ${VIO_SANITIZE_SUBSET})
+add_dependencies(sanitize_ci_subset ${VIO_SANITIZE_CI_SUBSET})
 
 add_test(NAME install_and_find_package
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_consumer_test.sh ${CMAKE_BINARY_DIR})
