@@ -15,9 +15,9 @@ set(VIO_SANITIZE_SUBSET
   affine_alignment_test corner_response_test feature_tracker_test
   sfm_test
   factors_test marginalization_test estimator_input_test pose_manifold_test)
-# Its part that CI builds and runs (label "sanitize_ci", target sanitize_ci_subset; .ci/run via
-# scripts/test_sanitize.sh --ci): the suites that need only vio_core, vio_io and vio_eval, and the
-# replays of the harnesses over vio_io. Chosen by compile cost: everything past these pulls in Ceres
+# Its part that CI builds and runs (label "sanitize_ci" instead of "sanitize", target
+# sanitize_ci_subset; .ci/run via scripts/test_sanitize.sh --ci): the suites that need only
+# vio_core, vio_io and vio_eval, and the replays of the harnesses over vio_io. Chosen by compile cost: everything past these pulls in Ceres
 # and the estimator, which is most of the ASan compile time on a 2-core machine (README, "Sanitizers").
 set(VIO_SANITIZE_CI_SUBSET
   camera_test imu_buffer_test imu_test pose_interpolation_test preintegration_test se3_test so3_test stats_test
@@ -35,11 +35,13 @@ function(vio_add_gtest src)
   vio_set_warnings(${name})
   set(properties ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
   set(labels ${ARG_LABELS})
-  if(name IN_LIST VIO_SANITIZE_SUBSET)
-    list(APPEND labels sanitize)
-  endif()
+  # One of the two: ctest -L sanitize (a regex) selects both, -L sanitize_ci only the CI part.
+  # (gtest_discover_tests passes a list-valued LABELS on as several properties, so only the first
+  # label of a list would take effect.)
   if(name IN_LIST VIO_SANITIZE_CI_SUBSET)
     list(APPEND labels sanitize_ci)
+  elseif(name IN_LIST VIO_SANITIZE_SUBSET)
+    list(APPEND labels sanitize)
   endif()
   if(labels)
     list(APPEND properties LABELS "${labels}")

@@ -28,9 +28,9 @@ foreach(h ${VIO_FUZZ_HARNESSES})
   vio_set_warnings(${h}_fuzz_replay)
   add_test(NAME fuzz_replay_${h}
     COMMAND ${h}_fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${h} ${CMAKE_CURRENT_SOURCE_DIR}/seeds/${h})
-  set(labels fuzz_replay sanitize)
+  set(labels fuzz_replay sanitize)  # ctest -L sanitize matches sanitize_ci too
   if(h IN_LIST VIO_FUZZ_CI_HARNESSES)
-    list(APPEND labels sanitize_ci)
+    set(labels fuzz_replay sanitize_ci)
     add_dependencies(sanitize_ci_subset ${h}_fuzz_replay)
   endif()
   set_tests_properties(fuzz_replay_${h} PROPERTIES LABELS "${labels}")
