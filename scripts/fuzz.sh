@@ -31,10 +31,10 @@ for h in $(sed -n "s/^set($list \\(.*\\))\$/\\1/p" test/fuzz/CMakeLists.txt); do
       -artifact_prefix="$work/crashes/$h/" "$work/corpus/$h" "test/fuzz/seeds/$h" \
       > "$work/$h.log" 2>&1; then
     echo "fuzz.sh: $h FAILED (log $work/$h.log, input in $work/crashes/$h/):"
-    grep -m 20 -E "ERROR|SUMMARY|runtime error|#[0-9]+ 0x" "$work/$h.log" || tail -20 "$work/$h.log"
+    grep -a -m 20 -E "ERROR|SUMMARY|runtime error|#[0-9]+ 0x" "$work/$h.log" || tail -20 "$work/$h.log"
     status=1
   else
-    grep -E "^stat::number_of_executed_units|^Done" "$work/$h.log" | tr '\n' ' '; echo
+    grep -a -E "^stat::number_of_executed_units|^Done" "$work/$h.log" | tr '\n' ' '; echo
   fi
 done
 exit $status

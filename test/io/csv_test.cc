@@ -76,9 +76,11 @@ TEST(Csv, FileReaderSkipsCommentsAndBlankLinesAndCountsLines) {
   ASSERT_TRUE(file->Next(&row));
   EXPECT_EQ(row.line, 3);
   EXPECT_THAT(row.fields, ElementsAre("1", "2"));
+  EXPECT_FALSE(row.unterminated);
   ASSERT_TRUE(file->Next(&row));
   EXPECT_EQ(row.line, 6);
   EXPECT_THAT(row.fields, ElementsAre("3", "4"));
+  EXPECT_TRUE(row.unterminated);  // the file ends without a line end
   EXPECT_FALSE(file->Next(&row));
   EXPECT_TRUE(file->status().ok());
   EXPECT_THAT(file->header(), ElementsAre("t", "x"));

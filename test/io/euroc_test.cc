@@ -294,6 +294,47 @@ TEST_F(EurocBrokenFiles, ImuGapsAreReportedNotFatal) {
   EXPECT_THAT(report.problems[0], HasSubstr("median period of 5 ms"));
 }
 
+TEST_F(EurocBrokenFiles, ImageStampJitterIsReportedNotADroppedFrame) {
+  fs::create_directories(dir_ + "/cam0");
+  const std::string path = dir_ + "/cam0/data.csv";
+  std::string text = "#timestamp [ns],filename\n";
+  for (int i = 0; i < 10; ++i) {
+    long t = i * 50'000'000L;
+    if (i == 4) t += 1'000'000L;   // 1 ms late: the intervals before and after it are off by +-1 ms
+    if (i >= 7) t += 50'000'000L;  // a dropped frame before the 8th: a whole period, not jitter
+    text += std::to_string(t) + "," + std::to_string(i) + ".png\n";
+  }
+  WriteFile(path, text);
+  ReadReport report;
+  auto images = ReadImageCsv(path, dir_, 0, ReadMode::kStrict, &report, /*check_files=*/false);
+  ASSERT_TRUE(images.ok()) << images.status().message();
+  EXPECT_EQ(images->size(), 10u);
+  EXPECT_EQ(report.rows_skipped, 0);
+  EXPECT_EQ(report.counts["cam0/stamp_jitter"], 2);
+  ASSERT_EQ(report.problems.size(), 2u);
+  EXPECT_THAT(report.problems[0], HasSubstr(path + ":6: timestamp [ns]: stamp interval of 51 ms"));
+  EXPECT_THAT(report.problems[1], HasSubstr(path + ":7: timestamp [ns]: stamp interval of 49 ms"));
+}
+
+TEST_F(EurocBrokenFiles, ALastLineWithoutLineEndIsReportedAndRead) {
+  fs::create_directories(dir_ + "/imu0");
+  const std::string path = dir_ + "/imu0/data.csv";
+  WriteFile(path, std::string(kImuHeader) + "1000,0,0,0,0,0,9.81\n2000,0,0,0,0,0,9.8");  // cut in "9.81"
+  ReadReport report;
+  auto imu = ReadImuCsv(path, ReadMode::kLenient, &report);
+  ASSERT_TRUE(imu.ok()) << imu.status().message();
+  EXPECT_EQ(imu->size(), 2u);  // it parses, so it is kept: a good file may end without a line end too
+  EXPECT_EQ(report.rows_skipped, 0);
+  EXPECT_EQ(report.counts["imu0/last_line_unterminated"], 1);
+  ASSERT_EQ(report.problems.size(), 1u);
+  EXPECT_THAT(report.problems[0], HasSubstr(path + ":3: line end: the last line has no line end"));
+
+  WriteFile(path, std::string(kImuHeader) + "1000,0,0,0,0,0,9.81\n2000,0,0,0,0,0,9.81\n");
+  ReadReport whole;
+  ASSERT_TRUE(ReadImuCsv(path, ReadMode::kLenient, &whole).ok());
+  EXPECT_TRUE(whole.counts.empty());
+}
+
 TEST_F(EurocBrokenFiles, ImageCsvErrorsAndMissingFiles) {
   fs::create_directories(dir_ + "/data");
   WriteFile(dir_ + "/data/100.png", "png");

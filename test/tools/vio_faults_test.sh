@@ -4,8 +4,9 @@
 # Renders 16 s of Huang et al.'s circle, writes two degraded copies with vio_faults and runs
 # vio_run on each; summary.json must count every fault and the pipeline must recover:
 #   gap:    a 500 ms IMU gap while tracking, bridged without a reset;
-#   rows:   NaN and saturated IMU bursts, duplicated, swapped and cut rows in both CSVs, corrupt and
-#           missing PNGs (two vio_faults passes, the second on the first's copy).
+#   rows:   NaN and saturated IMU bursts, duplicated, swapped and cut rows in both CSVs (and their last
+#           lines cut without a line end), corrupt and missing PNGs (two vio_faults passes, the
+#           second on the first's copy).
 # (The reset and the continued world frame after it are PipelineTest's: a re-initialization
 # needs as much data as the first, more than a short ctest case.)
 set -euo pipefail
@@ -66,6 +67,9 @@ for key in ["imu0/duplicate_stamp", "cam0/duplicate_stamp", "imu0/stamp_not_incr
 # that fault cannot be seen; most cuts leave too few fields or an empty one.
 imu_cut = sum(skipped.get("imu0/" + r, 0) for r in ["wrong_column_count", "malformed"])
 assert imu_cut >= 3, skipped
+# The last line of each file is cut too and left without its line end: seen whatever the cut.
+for key in ["imu0/last_line_unterminated", "cam0/last_line_unterminated"]:
+    assert skipped.get(key) == 1, (key, skipped)
 # A camera line cut inside its stamp has one field; cut inside the file name, it lists a missing file.
 cam_cut = sum(skipped.get("cam0/" + r, 0) for r in ["wrong_column_count", "malformed", "image_missing"])
 assert cam_cut >= 8, skipped                                      # with the 5 missing PNGs

@@ -13,7 +13,8 @@
 //   cam_jitter         every camera stamp moved by a uniform draw within +-(--jitter_ms)
 //   duplicate_rows     --row_faults rows of imu0 and of cam0 written twice
 //   out_of_order_rows  --row_faults adjacent row pairs of imu0 and of cam0 swapped
-//   truncated_lines    --row_faults lines of imu0 and of cam0 cut short
+//   truncated_lines    --row_faults lines of imu0 and of cam0 cut short, and the last line of
+//                      each, which is then written without its line end
 //   corrupt_png        --png_faults listed PNGs truncated (undecodable)
 //   missing_png        --png_faults listed PNGs absent
 //   black_frames       every image black for --frame_run_s
@@ -82,6 +83,7 @@ struct CsvLines {
   std::vector<std::string> header;
   std::vector<std::string> rows;
   std::vector<int64_t> stamps;  ///< parsed from each row's first field
+  bool last_line_ended = true;  ///< false: the last row is written without its '\n'
 };
 
 StatusOr<CsvLines> ReadLines(const fs::path& path) {
@@ -112,7 +114,10 @@ StatusOr<CsvLines> ReadLines(const fs::path& path) {
 Status WriteLines(const fs::path& path, const CsvLines& lines) {
   std::ofstream out(path);
   for (const std::string& h : lines.header) out << h << '\n';
-  for (const std::string& r : lines.rows) out << r << '\n';
+  for (size_t i = 0; i < lines.rows.size(); ++i) {
+    out << lines.rows[i];
+    if (i + 1 < lines.rows.size() || lines.last_line_ended) out << '\n';
+  }
   if (!out) return Status::Error(path.string() + ": write failed");
   return Status::Ok();
 }
@@ -227,6 +232,12 @@ void ApplyCameraRunFault(const std::string& name, int64_t t0, double at_s, Degra
   log->Add(name).Set("at_s", at_s).Set("frames", static_cast<int>(last - first));
 }
 
+/// truncated_lines: cuts a line within, after at least one character.
+void CutLine(std::string* line, std::mt19937* rng) {
+  std::uniform_int_distribution<size_t> cut(1, line->size() - 1);
+  line->resize(cut(*rng));
+}
+
 /// Row faults in one file: duplicates, swapped neighbours, cut lines.
 void ApplyRowFault(const std::string& name, const std::string& file, size_t first_row, CsvLines* lines,
                    std::mt19937* rng, Json* entry) {
@@ -240,12 +251,17 @@ void ApplyRowFault(const std::string& name, const std::string& file, size_t firs
     } else if (name == "out_of_order_rows") {
       std::swap(lines->rows[i], lines->rows[i + 1]);
       std::swap(lines->stamps[i], lines->stamps[i + 1]);
-    } else {  // truncated_lines: cut within the line, after at least one character
-      std::uniform_int_distribution<size_t> cut(1, lines->rows[i].size() - 1);
-      lines->rows[i].resize(cut(*rng));
+    } else {
+      CutLine(&lines->rows[i], rng);
     }
   }
   entry->Set(file + "_rows", static_cast<int>(rows.size()));
+  if (name == "truncated_lines") {
+    // And the last line, without its line end: a recorder stopped in the middle of a write.
+    CutLine(&lines->rows.back(), rng);
+    lines->last_line_ended = false;
+    entry->Set(file + "_last_line_cut", true);
+  }
 }
 
 size_t FirstRowAfter(const CsvLines& lines, int64_t t) {
@@ -265,7 +281,7 @@ Status Apply(const std::vector<std::string>& faults, Degraded* d, FaultLog* log)
       ApplyCameraRunFault(name, t0, Seconds(t0 - image_begin), d, log);
     } else if (name == "drop_random") {
       std::bernoulli_distribution drop(FLAGS_drop_fraction);
-      CsvLines kept{d->cam.header, {}, {}};
+      CsvLines kept{d->cam.header, {}, {}, d->cam.last_line_ended};
       int dropped = 0;
       for (size_t i = 0; i < d->cam.rows.size(); ++i) {
         if (d->cam.stamps[i] >= random_from && drop(rng)) {

@@ -78,6 +78,7 @@ bool CsvFile::Next(CsvRow* row) {
     }
     row->line = line_;
     row->fields = SplitCsvLine(text, delimiter_);
+    row->unterminated = in_->eof();  // getline stopped at the end of the file, not at a '\n'
     return true;
   }
   return false;

@@ -21,6 +21,10 @@ namespace {
 
 /// An IMU step longer than this many median periods is reported as a gap (dropped samples).
 constexpr double kImuGapFactor = 2.5;
+/// A camera stamp interval farther than this fraction of the median period from every whole number
+/// of periods is reported as stamp jitter: triggered cameras keep their period to microseconds
+/// (EuRoC's cam0: within 0.3 us of 50 ms), so 1 % (0.5 ms at 20 Hz) is far above their own spread.
+constexpr double kStampJitterFraction = 0.01;
 /// Ground-truth quaternions printed with few digits are renormalized; larger errors are bad data.
 constexpr double kQuaternionNormTolerance = 1e-3;
 /// Max |R^T R - I| of a sensor.yaml T_BS rotation (EuRoC prints 12 digits; Kimera fewer).
@@ -149,6 +153,16 @@ void MergeReport(const std::string& path, const ReadReport& local, ReadReport* r
   for (const auto& [key, count] : local.counts) report->counts[key] += count;
 }
 
+/// Reports (does not skip) a last line without a line end. A good file may end so too, but a
+/// recorder stopped mid-write leaves one, and a line cut inside its last number still parses.
+void ReportUnterminatedLine(const std::string& path, const CsvRow& row, ReadReport* local) {
+  const std::string problem =
+      RowProblem(path, row.line, "line end", "the last line has no line end: it may have been cut short");
+  LOG(WARNING) << problem;
+  local->problems.push_back(problem);
+  ++local->counts[FolderOf(path) + "/last_line_unterminated"];
+}
+
 /// Rows of one file decoded by `decode(parser, &record) -> problem ("" when fine)`, with stamps
 /// checked to increase strictly. `lines` receives the line of each accepted record.
 template <typename Record, typename Decode>
@@ -165,6 +179,7 @@ StatusOr<std::vector<Record>> ReadRows(const std::string& path, ReadMode mode, R
   int last_line = 0;
   while (file->Next(&row)) {
     if (columns.empty()) columns = ColumnNames(file->header(), default_columns, column_counts);
+    if (row.unterminated) ReportUnterminatedLine(path, row, local);
     const RowParser parser(path, row, columns);
     Record record;
     std::string problem;
@@ -206,29 +221,50 @@ StatusOr<std::vector<Record>> ReadRows(const std::string& path, ReadMode mode, R
   return records;
 }
 
-/// Reports (does not fail on) IMU steps longer than kImuGapFactor median periods.
-void ReportImuGaps(const std::string& path, const std::vector<ImuRecord>& imu, const std::vector<int>& lines,
-                   ReadReport* local) {
-  if (imu.size() < 3) return;
-  std::vector<TimestampNs> steps(imu.size() - 1);
-  for (size_t i = 1; i < imu.size(); ++i) steps[i - 1] = imu[i].t_ns - imu[i - 1].t_ns;
+/// Reports (does not fail on) stamp intervals of `records` that `describe(step_ms, median_ms)`
+/// finds wrong (a non-empty reason), counted under "<folder>/<key>", the first few logged.
+template <typename Record, typename Describe>
+void ReportStampSteps(const std::string& path, const std::vector<Record>& records, const std::vector<int>& lines,
+                      const std::string& key, Describe describe, ReadReport* local) {
+  if (records.size() < 3) return;
+  std::vector<TimestampNs> steps(records.size() - 1);
+  for (size_t i = 1; i < records.size(); ++i) steps[i - 1] = records[i].t_ns - records[i - 1].t_ns;
   std::vector<TimestampNs> sorted = steps;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   const double median_ms = static_cast<double>(sorted[sorted.size() / 2]) * 1e-6;
-  int gaps = 0;
+  int found = 0;
   for (size_t i = 0; i < steps.size(); ++i) {
-    const double step_ms = static_cast<double>(steps[i]) * 1e-6;
-    if (step_ms <= kImuGapFactor * median_ms) continue;
-    std::ostringstream reason;
-    reason << "IMU gap of " << step_ms << " ms before this sample (" << step_ms / median_ms
-           << " times the median period of " << median_ms << " ms)";
-    const std::string problem = RowProblem(path, lines[i + 1], ImuColumns()[0], reason.str());
-    if (gaps < kMaxLoggedProblems) LOG(WARNING) << problem;
+    const std::string reason = describe(static_cast<double>(steps[i]) * 1e-6, median_ms);
+    if (reason.empty()) continue;
+    // Column 0 is "timestamp [ns]" in every EuRoC file.
+    const std::string problem = RowProblem(path, lines[i + 1], ImageColumns()[0], reason);
+    if (found < kMaxLoggedProblems) LOG(WARNING) << problem;
     local->problems.push_back(problem);
-    ++local->counts[FolderOf(path) + "/gap"];
-    ++gaps;
+    ++local->counts[FolderOf(path) + "/" + key];
+    ++found;
   }
-  if (gaps > kMaxLoggedProblems) LOG(WARNING) << path << ": " << gaps << " IMU gaps in total";
+  if (found > kMaxLoggedProblems) LOG(WARNING) << path << ": " << found << " rows with " << key << " in total";
+}
+
+/// IMU steps longer than kImuGapFactor median periods.
+std::string DescribeImuGap(double step_ms, double median_ms) {
+  if (step_ms <= kImuGapFactor * median_ms) return "";
+  std::ostringstream reason;
+  reason << "IMU gap of " << step_ms << " ms before this sample (" << step_ms / median_ms
+         << " times the median period of " << median_ms << " ms)";
+  return reason.str();
+}
+
+/// Image stamp intervals off a whole number of median periods by more than kStampJitterFraction of
+/// it (a dropped frame is a whole number of periods: counted elsewhere, not here).
+std::string DescribeStampJitter(double step_ms, double median_ms) {
+  const double periods = std::max(1.0, std::round(step_ms / median_ms));
+  const double off_ms = step_ms - periods * median_ms;
+  if (std::abs(off_ms) <= kStampJitterFraction * median_ms) return "";
+  std::ostringstream reason;
+  reason << "stamp interval of " << step_ms << " ms before this image is " << off_ms << " ms off " << periods
+         << " median period(s) of " << median_ms << " ms";
+  return reason.str();
 }
 
 }  // namespace
@@ -243,7 +279,7 @@ StatusOr<std::vector<ImuRecord>> ReadImuCsv(const std::string& path, ReadMode mo
   std::vector<int> lines;
   auto imu = ReadRows<ImuRecord>(path, mode, &local, ImuColumns(), {ImuColumns().size()}, decode, &lines);
   if (!imu.ok()) return imu.status();
-  ReportImuGaps(path, *imu, lines, &local);
+  ReportStampSteps(path, *imu, lines, "gap", DescribeImuGap, &local);
   MergeReport(path, local, report);
   return imu;
 }
@@ -263,6 +299,7 @@ StatusOr<std::vector<ImageRecord>> ReadImageCsv(const std::string& csv_path, con
   std::vector<int> lines;
   auto images = ReadRows<ImageRecord>(csv_path, mode, &local, ImageColumns(), {ImageColumns().size()}, decode, &lines);
   if (!images.ok()) return images.status();
+  ReportStampSteps(csv_path, *images, lines, "stamp_jitter", DescribeStampJitter, &local);
   if (check_files) {
     std::vector<ImageRecord> present;
     present.reserve(images->size());

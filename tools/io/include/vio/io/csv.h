@@ -17,6 +17,8 @@ namespace vio::io {
 struct CsvRow {
   int line = 0;                     ///< 1-based line number in the file.
   std::vector<std::string> fields;  ///< Trimmed of spaces, tabs and a trailing '\r'.
+  /// The file's last line and it has no line end: a writer may have stopped in the middle of it.
+  bool unterminated = false;
 };
 
 /// Reads a delimited text file row by row. Lines starting with '#' are headers or comments, blank

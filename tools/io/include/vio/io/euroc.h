@@ -60,7 +60,8 @@ enum class ReadMode { kStrict, kLenient };
 
 /// What a lenient read skipped; every entry is "file:line: field: reason". Readers add to the
 /// report they are given (so one report can cover several files). Besides skipped rows, `problems`
-/// also lists findings that did not drop data: IMU gaps longer than 2.5 median periods.
+/// also lists findings that did not drop data: IMU gaps longer than 2.5 median periods, jittered
+/// image stamps, a last line without a line end.
 struct ReadReport {
   int rows_read = 0;
   int rows_skipped = 0;
@@ -68,7 +69,9 @@ struct ReadReport {
   /// Skipped rows and findings by "<folder>/<reason>", e.g. "imu0/duplicate_stamp", "cam0/image_missing",
   /// "imu0/gap" (not skipped). Reasons: wrong_column_count (e.g. a truncated line), malformed (a field
   /// that does not parse), non_finite, duplicate_stamp, stamp_not_increasing, bad_quaternion,
-  /// empty_file_name, image_missing, gap.
+  /// empty_file_name, image_missing; and not skipped: gap, stamp_jitter (an image stamp interval off a
+  /// whole number of median periods by more than 1 % of the period), last_line_unterminated (the
+  /// file's last line has no line end, as when a writer stopped mid-line; it is read if it parses).
   std::map<std::string, int> counts;
 };
 
