@@ -32,6 +32,9 @@ function(vio_add_gtest src)
   if(labels)
     list(APPEND properties LABELS "${labels}")
   endif()
+  if("threaded" IN_LIST labels)
+    add_dependencies(threaded_subset ${name})
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
@@ -40,6 +43,8 @@ target_include_directories(vio_test_util INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(vio_test_util INTERFACE VIO_DEFAULT_DATA_DIR="${VIO_SHARED_DATA_DIR}")
 
 add_custom_target(sanitize_subset)  # the subset's executables; test/fuzz adds its replays
+# The executables of the ctest label "threaded" (scripts/test_tsan.sh builds them under ThreadSanitizer).
+add_custom_target(threaded_subset)
 
 file(GLOB TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area ${TEST_AREAS})

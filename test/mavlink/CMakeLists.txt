@@ -10,3 +10,4 @@ add_test(NAME vio_mavlink_loopback
           ${PROJECT_SOURCE_DIR}/configs/batch/uncapped_solver.yaml ${VIO_MAVLINK_PYTHON}
           ${CMAKE_CURRENT_SOURCE_DIR}/mavlink_receiver.py)
 set_tests_properties(vio_mavlink_loopback PROPERTIES TIMEOUT 300 LABELS threaded)
+add_dependencies(threaded_subset vio_sim_cli vio_mavlink)
