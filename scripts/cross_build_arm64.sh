@@ -9,9 +9,13 @@
 # So the arm64 packages are unpacked, not installed, into a sysroot of their own (mmdebstrap
 # --variant=extract, about 1.2 GB; VIO_ARM64_SYSROOT, default /opt/vio-sysroot-arm64), and the
 # cross compiler and qemu are pointed at it. Too slow for CI (README, "Sanitizers, fuzzing and the
-# ARM cross-build"). Without binfmt_misc, gtest's "threadsafe" death tests fail: they re-exec the
-# aarch64 test binary, which the host cannot run by itself; and install_and_find_package builds a
-# native consumer, so it does not apply to a cross build.
+# ARM cross-build"); ccache is used when installed (CCACHE_DIR / CCACHE_BASEDIR from the caller).
+# The gtest executables run through qemu (CMAKE_CROSSCOMPILING_EMULATOR). Not run, by name:
+#   - the tests driven by a shell, Python or CMake script that executes our aarch64 programs
+#     itself (vio_run_end_to_end, vio_run_determinism, vio_faults_end_to_end, vio_batch_end_to_end,
+#     vio_mavlink_loopback, vio_eval_cli_reference_rmse): without binfmt_misc (absent in this
+#     container) the host cannot exec an aarch64 ELF, and the scripts do not go through qemu;
+#   - install_and_find_package: it builds a native consumer, which does not apply to a cross build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target="${1:-all}"
@@ -27,12 +31,18 @@ lib="$sysroot/usr/lib/aarch64-linux-gnu"
 for so in libblas.so.3 libblas.so liblapack.so.3 liblapack.so; do
   [ -e "$lib/$so" ] || ln -sf "atlas/$so" "$lib/$so"
 done
-cmake -S . -B build-arm64 -G Ninja -DCMAKE_BUILD_TYPE=Release \
+launcher=()
+if command -v ccache > /dev/null; then
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S . -B build-arm64 -G Ninja -DCMAKE_BUILD_TYPE=Release "${launcher[@]}" \
   -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchain-aarch64-linux-gnu.cmake" -DCMAKE_SYSROOT="$sysroot"
-cmake --build build-arm64 --parallel "$(nproc)" --target "$target"
+cmake --build build-arm64 --parallel "${VIO_ARM64_JOBS:-$(nproc)}" --target "$target"
 labels=()
 [ "$target" = all ] || labels=(-L sanitize)
+not_under_qemu='^(vio_run_end_to_end|vio_run_determinism|vio_faults_end_to_end|vio_batch_end_to_end|vio_mavlink_loopback|vio_eval_cli_reference_rmse|install_and_find_package)$'
 start=$(date +%s)
-ctest --test-dir build-arm64 "${labels[@]}" --output-on-failure --parallel "$(nproc)" --timeout 1800 || status=$?
+ctest --test-dir build-arm64 "${labels[@]}" -E "$not_under_qemu" --output-on-failure --parallel "$(nproc)" \
+  --timeout 1800 || status=$?
 echo "cross_build_arm64: ctest under qemu took $(( $(date +%s) - start )) s"
 exit "${status:-0}"

@@ -321,7 +321,8 @@ TEST(CameraTest, SetParamsAndCloneKeepModelsIndependent) {
 }
 
 TEST(CameraDeathTest, SetParamsWithAnotherSizeIsABrokenInvariant) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  // gtest's default "fast" style (fork, no re-exec; this program starts no thread): "threadsafe"
+  // re-executes the binary, which qemu-user cannot do for an aarch64 one without binfmt_misc.
   const auto camera = Fisheye();
   EXPECT_DEATH(camera->set_params(Eigen::VectorXd::Ones(4)), "parameter count");
 }

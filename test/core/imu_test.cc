@@ -92,7 +92,8 @@ TEST(InterpolateImuTest, IsLinearInTimeAndExactAtTheEnds) {
 }
 
 TEST(InterpolateImuDeathTest, OutOfRangeTimesAreBrokenInvariants) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  // gtest's default "fast" style (fork, no re-exec; this program starts no thread): "threadsafe"
+  // re-executes the binary, which qemu-user cannot do for an aarch64 one without binfmt_misc.
   ImuSample a;
   a.t = 1.0;
   ImuSample b;
