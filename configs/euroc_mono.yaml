@@ -151,6 +151,8 @@ backend:
                                      # bit-identical runs whatever the load, with unbounded solve times
     function_tolerance: 0.001        # stop when an iteration lowers the cost by less than this fraction
     num_threads: 1                   # Ceres threads per solve; above 1 runs are not guaranteed bit-identical
+    pose_covariance: false           # covariance of the newest pose after each solve (health, MAVLink ODOMETRY);
+                                     # conditional on the window's oldest position and yaw; costs CPU per frame
     reintegrate_gyro_bias_change: 0.01   # rad/s: re-integrate preintegrations beyond this bias change
     reintegrate_accel_bias_change: 0.1   # m/s^2
     # --- Failure detection (then status failed; Reset() and re-initialize) ---

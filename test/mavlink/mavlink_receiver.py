@@ -49,7 +49,7 @@ def listen(port_file, stop_file, out_json):
                 "seq": m.get_seq(), "sys": m.get_srcSystem(), "comp": m.get_srcComponent(),
                 "time_usec": m.time_usec, "frame_id": m.frame_id, "child_frame_id": m.child_frame_id,
                 "x": m.x, "y": m.y, "z": m.z, "q": list(m.q), "v": [m.vx, m.vy, m.vz],
-                "cov0": m.pose_covariance[0], "reset_counter": m.reset_counter,
+                "cov0": m.pose_covariance[0], "cov15": m.pose_covariance[15], "reset_counter": m.reset_counter,
                 "estimator_type": m.estimator_type, "quality": m.quality, "mavlink2": m.get_header().mlen > 0,
             })
     with open(out_json, "w") as f:
@@ -110,7 +110,8 @@ def check(out_json, run_dir):
         assert m["mavlink2"] and m["sys"] == 1 and m["comp"] == 197, m
         assert m["frame_id"] == mavlink2.MAV_FRAME_LOCAL_NED and m["child_frame_id"] == mavlink2.MAV_FRAME_BODY_FRD, m
         assert m["estimator_type"] == mavlink2.MAV_ESTIMATOR_TYPE_VIO, m
-        assert math.isnan(m["cov0"]), "no covariance from the estimator: the first element must be NaN"
+        # pose_covariance: the upper triangle of [x, y, z, roll, pitch, yaw]; 0 is var(x), 15 var(roll).
+        assert m["cov0"] > 0 and m["cov15"] > 0, "no finite covariance: %s, %s" % (m["cov0"], m["cov15"])
         assert 1 <= m["quality"] <= 100, m["quality"]
     stamps = [m["time_usec"] for m in msgs]
     assert all(b > a for a, b in zip(stamps, stamps[1:])), "time_usec not strictly increasing"

@@ -3,7 +3,7 @@
 // companion computer would feed PX4 or ArduPilot.
 //
 //   vio_mavlink --dataset DIR --udp HOST:PORT [--out DIR] [--config FILE] [--realtime]
-//               [--rate_hz R] [--max_seconds S] [--force_reset_at_s T]
+//               [--rate_hz R] [--max_seconds S] [--force_reset_at_s T] [--pose_covariance=false]
 //
 // Sends one message per propagated IMU-rate state once tracking (or at most R per second of data
 // with --rate_hz), stamped with the state's IMU time (the dataset's clock, us); frames and
@@ -53,6 +53,9 @@ DEFINE_bool(realtime, false,
 DEFINE_double(rate_hz, 0.0, "At most this many messages per second of data; 0 = every IMU-rate state");
 DEFINE_double(max_seconds, 0.0, "Stop after this much camera data (s); 0 = the whole sequence");
 DEFINE_double(force_reset_at_s, -1.0, "Leave 0.5 s of IMU out from this many seconds of data on (< 0: never)");
+DEFINE_bool(pose_covariance, true,
+            "Sets the config's backend.estimator.pose_covariance: the window's pose covariance in ODOMETRY "
+            "(about 14 ms of processor time per frame on this machine; false: sent as unknown)");
 DEFINE_int32(system_id, 1, "MAVLink system id (the vehicle's)");
 DEFINE_int32(component_id, 197, "MAVLink component id (197: MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY)");
 DEFINE_double(progress_every_s, 5.0, "Log a progress line every this many seconds of data");
@@ -118,6 +121,7 @@ class OdometrySink {
     if (o.stage == vio::PipelineStage::kReset) {
       ++resets_;
       quality_ = -1;
+      pose_covariance_.reset();
     } else if (o.estimate) {
       quality_ = static_cast<int8_t>(std::clamp(100 * o.num_features / std::max(1, max_features_), 1, 100));
       pose_covariance_ = o.estimate->pose_covariance;
@@ -241,6 +245,7 @@ Status Run() {
   if (!udp.ok()) return udp.status();
   StatusOr<vio::PipelineOptions> options = vio::io::LoadPipelineOptions(FLAGS_config);
   if (!options.ok()) return options.status();
+  options->backend.estimator.pose_covariance = FLAGS_pose_covariance;
   vio::io::EurocOpenOptions open_options;
   open_options.mode = vio::io::ReadMode::kLenient;
   open_options.cameras = {0};

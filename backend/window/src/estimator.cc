@@ -398,6 +398,7 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   out.solver_iterations = report.iterations;
   out.solve_ms = report.solve_ms;
   out.solve_cpu_ms = report.solve_cpu_ms;
+  out.pose_covariance = report.newest_pose_covariance;
   if (static_cast<int>(frames.size()) > opts().window_size) {
     const auto marg_start = std::chrono::steady_clock::now();
     const bool keyframe = SecondNewestIsKeyframe();

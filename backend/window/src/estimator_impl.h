@@ -90,10 +90,16 @@ struct SlidingWindowEstimator::Impl {
     int iterations = 0;
     double solve_ms = 0.0;
     double solve_cpu_ms = 0.0;
+    /// Of the newest pose at the solution, when EstimatorOptions::pose_covariance asks for it and
+    /// the problem is not rank-deficient there.
+    std::optional<PoseCovariance> newest_pose_covariance;
   };
   /// The linear solver's ordering: the landmarks' blocks `inverse_depths` first, then the states.
   std::shared_ptr<ceres::ParameterBlockOrdering> EliminationOrdering(std::vector<double>* inverse_depths);
   SolveReport Solve(const std::vector<Landmark*>& selected);
+  /// The covariance of the newest pose in `problem` at its current values (see
+  /// EstimatorOptions::pose_covariance); nothing when Ceres finds the problem rank-deficient.
+  std::optional<PoseCovariance> NewestPoseCovariance(ceres::Problem* problem) const;
   void ReintegrateIfNeeded();
   /// Removes observations above outlier_threshold_px and landmarks with implausible depth;
   /// returns the number of observations removed.

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <ctime>
 
+#include <ceres/covariance.h>
 #include <ceres/evaluation_callback.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/solver.h>
@@ -230,7 +231,28 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
           << summary.preprocessor_time_in_seconds * 1e3 << " ms";
   report.usable = summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost);
   if (!report.usable) report.message = "ceres: " + summary.message;
+  if (report.usable && opts().pose_covariance) report.newest_pose_covariance = NewestPoseCovariance(&problem);
   return report;
+}
+
+std::optional<PoseCovariance> SlidingWindowEstimator::Impl::NewestPoseCovariance(ceres::Problem* problem) const {
+  ceres::Covariance::Options o;
+  // Sparse QR of the whole Jacobian (landmarks included): its rank test refuses a deficient
+  // problem instead of returning a pseudo-inverse.
+  o.algorithm_type = ceres::SPARSE_QR;
+  o.num_threads = opts().num_threads;
+  ceres::Covariance covariance(o);
+  const double* pose = frames.back()->pose.data();
+  if (!covariance.Compute(std::vector<const double*>{pose}, problem)) return std::nullopt;
+  // The pose block's tangent is [dp, dtheta] (PoseManifold); PoseCovariance orders [dtheta, dp].
+  Eigen::Matrix<double, kPoseTangentSize, kPoseTangentSize, Eigen::RowMajor> tangent;
+  if (!covariance.GetCovarianceBlockInTangentSpace(pose, pose, tangent.data())) return std::nullopt;
+  Eigen::PermutationMatrix<kPoseTangentSize> to_rotation_first;
+  to_rotation_first.indices() << 3, 4, 5, 0, 1, 2;
+  PoseCovariance c = to_rotation_first * tangent * to_rotation_first.transpose();
+  c = 0.5 * (c + c.transpose()).eval();
+  if (!c.allFinite()) return std::nullopt;
+  return c;
 }
 
 int SlidingWindowEstimator::Impl::RemoveOutliers(const std::vector<Landmark*>& selected) {

@@ -202,7 +202,7 @@ TEST_F(RuntimeTest, SameOutputsAsThePipelineWhenNothingIsDropped) {
   EXPECT_EQ(h.counters.images_dropped_queue_full + h.counters.images_dropped_realtime, 0);
   EXPECT_EQ(h.image_queue_depth + h.imu_queue_depth, 0);
   EXPECT_TRUE(h.seconds_since_good_estimate.has_value());
-  EXPECT_FALSE(h.pose_covariance.has_value()) << "the sliding window gives no covariance yet";
+  EXPECT_FALSE(h.pose_covariance.has_value()) << "backend.estimator.pose_covariance is off by default";
   EXPECT_EQ(h.image_to_pose.count, TrackedCount(*reference_) + 1);  // the hand-over frame has an estimate too
   EXPECT_EQ(h.imu_to_propagated.count, h.counters.propagated_out);
   EXPECT_LE(h.image_to_pose.median_ms, h.image_to_pose.p99_ms);

@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sim_run.h"
+#include "sim_circle.h"
 
 namespace vio {
 namespace {
@@ -16,27 +16,7 @@ namespace {
 using estimator_bench::SimRun;
 using estimator_bench::SimRunOptions;
 
-constexpr double kTrueTd = 0.03;  // s
-
-struct Data {
-  sim::SimulatedSequence sequence;
-  std::vector<TrackedFrame> frames;
-};
-
-const Data& Circle() {
-  static const Data* data = [] {
-    sim::Scenario scenario = sim::HuangCircleScenario(kTrueTd, /*seed=*/3);
-    scenario.trajectory.circle.duration_s = 20.0;
-    scenario.trajectory.circle.laps = 1.0;
-    scenario.features.max_per_frame = 150;
-    StatusOr<sim::SimulatedSequence> seq = sim::SimulateFeatures(scenario);
-    CHECK(seq.ok()) << seq.status().message();
-    auto* d = new Data{std::move(seq).value(), {}};
-    d->frames = estimator_bench::TrackedFrames(d->sequence);
-    return d;
-  }();
-  return *data;
-}
+const estimator_test::CircleData& Circle() { return estimator_test::SimulatedCircle(/*seed=*/3); }
 
 EstimatorSensors Sensors(const sim::SimulatedSequence& seq) {
   EstimatorSensors sensors;
@@ -46,7 +26,7 @@ EstimatorSensors Sensors(const sim::SimulatedSequence& seq) {
 }
 
 SimRun RunCircle(const BackendOptions& options, const SimRunOptions& run_options = {}) {
-  const Data& d = Circle();
+  const estimator_test::CircleData& d = Circle();
   StatusOr<SlidingWindowEstimator> estimator = SlidingWindowEstimator::Create(options, Sensors(d.sequence));
   CHECK(estimator.ok()) << estimator.status().message();
   const InitEstimate handoff = estimator_bench::TruthHandoff(d.sequence, d.frames, run_options);

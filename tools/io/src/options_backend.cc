@@ -32,6 +32,7 @@ void VisitFields(EstimatorOptions* o, Visitor&& visit) {
   visit("max_solver_time_s", &o->max_solver_time_s);
   visit("function_tolerance", &o->function_tolerance);
   visit("num_threads", &o->num_threads);
+  visit("pose_covariance", &o->pose_covariance);
   visit("reintegrate_gyro_bias_change", &o->reintegrate_gyro_bias_change);
   visit("reintegrate_accel_bias_change", &o->reintegrate_accel_bias_change);
   visit("min_tracked_landmarks", &o->min_tracked_landmarks);

@@ -87,9 +87,9 @@ struct EstimatorFrameOutput {
   /// Calibration of every camera the estimator reads, ordered by camera index, camera 0 first
   /// (never empty once an estimate exists).
   std::vector<CameraEstimate> cameras;
-  /// Covariance of T_w_b (see PoseCovariance for the convention), set by an estimator that has it
-  /// cheaply (a filter). The sliding window leaves it unset: its covariance would need an extra
-  /// inversion of the window's Hessian (ceres::Covariance) at every frame.
+  /// Covariance of T_w_b (see PoseCovariance for the convention): the filter's at every frame; the
+  /// sliding window's only with EstimatorOptions::pose_covariance (a ceres::Covariance of the
+  /// solved window per frame, conditional on the window's oldest position and yaw).
   std::optional<PoseCovariance> pose_covariance;
   MarginalizationKind marginalization = MarginalizationKind::kNone;
   int num_landmarks = 0;         ///< landmarks in the optimization

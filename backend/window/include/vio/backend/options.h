@@ -88,6 +88,13 @@ struct EstimatorOptions {
   /// Ceres threads per solve. Above 1, Ceres sums the residual blocks' contributions in the order
   /// its threads happen to finish, so runs are no longer guaranteed bit-identical.
   int num_threads = 1;
+  /// After each solve, the covariance of the newest pose (EstimatorFrameOutput::pose_covariance,
+  /// [dtheta, dp] as vio/core/estimator_interface.h defines it) from the solved window problem,
+  /// marginalization prior included (ceres::Covariance, sparse QR). It is conditional on the
+  /// window's gauge: the oldest state's position and yaw, which the window holds fixed, so it
+  /// does not grow with the drift accumulated before the window. Costs processor time at every
+  /// frame (README, "Embedding"); the estimate itself does not change.
+  bool pose_covariance = false;
   /// Preintegrations are re-integrated when a bias moves this far from their linearization point.
   double reintegrate_gyro_bias_change = 1e-2;   ///< rad/s
   double reintegrate_accel_bias_change = 1e-1;  ///< m/s^2
