@@ -36,14 +36,17 @@ function(vio_add_gtest src)
   set(properties ENVIRONMENT "VIO_DATA_DIR=${VIO_SHARED_DATA_DIR}")
   set(labels ${ARG_LABELS})
   # One of the two: ctest -L sanitize (a regex) selects both, -L sanitize_ci only the CI part.
-  # (gtest_discover_tests passes a list-valued LABELS on as several properties, so only the first
-  # label of a list would take effect.)
   if(name IN_LIST VIO_SANITIZE_CI_SUBSET)
     list(APPEND labels sanitize_ci)
   elseif(name IN_LIST VIO_SANITIZE_SUBSET)
     list(APPEND labels sanitize)
   endif()
+  if("threaded" IN_LIST labels)
+    add_dependencies(threaded_subset ${name})
+  endif()
   if(labels)
+    # gtest_discover_tests would pass a list's items on as separate properties: escape its separators.
+    string(REPLACE ";" "\\;" labels "${labels}")
     list(APPEND properties LABELS "${labels}")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
@@ -55,6 +58,8 @@ target_compile_definitions(vio_test_util INTERFACE VIO_DEFAULT_DATA_DIR="${VIO_S
 
 add_custom_target(sanitize_subset)  # the subsets' executables; test/fuzz adds its replays
 add_custom_target(sanitize_ci_subset)
+# The executables of the ctest label "threaded" (scripts/test_tsan.sh builds them under ThreadSanitizer).
+add_custom_target(threaded_subset)
 
 file(GLOB TEST_AREAS LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(area ${TEST_AREAS})
