@@ -418,7 +418,6 @@ Status Run() {
   speed.Set("frame_ms_mean_by_data_minute", vio::io::Json::Array(frame_ms_by_minute))
       .Set("frame_cpu_ms_mean_by_data_minute", vio::io::Json::Array(frame_cpu_ms_by_minute));
 
-
   vio::io::Json summary = vio::io::Json::Object();
   summary.Set("dataset", FLAGS_dataset)
       .Set("estimator", vio::ToString(options->estimator))

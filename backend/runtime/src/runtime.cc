@@ -249,7 +249,8 @@ void Runtime::Impl::ProcessImu(const QueuedImu& item) {
 }
 
 void Runtime::Impl::ProcessFrame(QueuedFrame item) {
-  const Status status = item.tracked ? pipeline.AddTrackedFrame(*item.tracked) : pipeline.AddImage(item.camera, item.t, item.image);
+  const Status status =
+      item.tracked ? pipeline.AddTrackedFrame(*item.tracked) : pipeline.AddImage(item.camera, item.t, item.image);
   if (status.ok()) {
     frame_arrivals.emplace_back(item.t, item.arrival);
   } else {
