@@ -108,6 +108,56 @@ TEST(OptionsFields, EveryTopLevelFieldOfPipelineOptionsIsATopLevelKey) {
   }
 }
 
+/// The words of `field` ('_'-separated) appear in `key` in order: the imu: keys name the section's
+/// role, e.g. ImuNoiseScale::gyro_noise_density is `gyro_noise_density_scale`, ImuRange::gyro_rad_s
+/// is `gyro_range_rad_s`.
+bool KeyNamesField(const std::string& key, const std::string& field) {
+  std::istringstream key_words(key);
+  std::istringstream field_words(field);
+  std::string k;
+  std::string f;
+  while (std::getline(field_words, f, '_')) {
+    bool found = false;
+    while (!found && std::getline(key_words, k, '_')) found = k == f;
+    if (!found) return false;
+  }
+  return true;
+}
+
+TEST(OptionsFields, TheImuAndRecoverySectionsHoldEveryFieldOfTheirStructs) {
+  const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
+  const std::string header = std::string(VIO_SOURCE_DIR) + "/backend/pipeline/include/vio/backend/pipeline_options.h";
+  const std::map<std::string, std::vector<std::string>> structs = FieldsWithDefaults(header);
+  const std::vector<std::pair<std::string, std::vector<std::string>>> sections = {
+      {"imu", {"ImuNoiseScale", "ImuRange"}}, {"recovery", {"RecoveryOptions"}}};
+  for (const auto& [section, names] : sections) {
+    ASSERT_TRUE(all[section] && all[section].IsMap()) << section;
+    size_t num_fields = 0;
+    for (const std::string& name : names) {
+      ASSERT_EQ(structs.count(name), 1u) << name << " in " << header;
+      const std::vector<std::string>& fields = structs.at(name);
+      EXPECT_FALSE(fields.empty()) << "the header parse found no field of " << name;
+      num_fields += fields.size();
+      for (const std::string& f : fields) {
+        bool named = false;
+        for (const auto& entry : all[section]) named = named || KeyNamesField(entry.first.as<std::string>(), f);
+        EXPECT_TRUE(named) << name << "::" << f << " (" << header << ") is not in the `" << section
+                           << ":` YAML table, so no config file can set it";
+      }
+    }
+    // One key per field: no field is reached only through another's key.
+    EXPECT_EQ(all[section].size(), num_fields) << section;
+  }
+}
+
+TEST(OptionsFields, AKeyNamesAFieldWhenItHoldsTheFieldsWordsInOrder) {
+  EXPECT_TRUE(KeyNamesField("gyro_range_rad_s", "gyro_rad_s"));
+  EXPECT_TRUE(KeyNamesField("gyro_noise_density_scale", "gyro_noise_density"));
+  EXPECT_TRUE(KeyNamesField("max_carry_s", "max_carry_s"));
+  EXPECT_FALSE(KeyNamesField("gyro_random_walk_scale", "gyro_noise_density"));
+  EXPECT_FALSE(KeyNamesField("rad_s_gyro", "gyro_rad_s"));
+}
+
 TEST(OptionsFields, TheHeaderParseFindsFieldsAndSkipsSections) {
   const std::map<std::string, std::vector<std::string>> backend =
       FieldsWithDefaults(std::string(VIO_SOURCE_DIR) + "/backend/window/include/vio/backend/options.h");
