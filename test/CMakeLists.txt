@@ -45,8 +45,10 @@ function(vio_add_gtest src)
     add_dependencies(threaded_subset ${name})
   endif()
   if(labels)
-    # gtest_discover_tests would pass a list's items on as separate properties: escape its separators.
-    string(REPLACE ";" "\\;" labels "${labels}")
+    # gtest_discover_tests (CMake 3.25) passes a list's items on as separate properties and drops
+    # escapes, so several labels become one, joined by "-": ctest -L takes a regex, so -L threaded
+    # and -L sanitize_ci both select "threaded-sanitize_ci".
+    string(REPLACE ";" "-" labels "${labels}")
     list(APPEND properties LABELS "${labels}")
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
