@@ -276,12 +276,14 @@ Status Run() {
   const vio::TimestampNs origin_ns = player->origin_ns();
 
   const Clock::time_point start = Clock::now();
-  vio::run::RunRecorder recorder(origin_ns, start, FLAGS_progress_every_s);
+  StatusOr<vio::run::RunRecorder> recorder =
+      vio::run::RunRecorder::Create(FLAGS_out, {sensors.cameras[0].name}, origin_ns, start, FLAGS_progress_every_s);
+  if (!recorder.ok()) return recorder.status();
   OdometrySink sink(&*udp, origin_ns, options->frontend.max_features);
   vio::RuntimeCallbacks callbacks;
   callbacks.on_frame = [&](const vio::PipelineFrameOutput& o) {
     sink.OnFrame(o);
-    recorder.Add(o);
+    recorder->Add(o);
   };
   callbacks.on_propagated = [&](const vio::PropagatedState& p) { sink.OnPropagated(p); };
   callbacks.on_health = [](const vio::RuntimeHealth& h) {
@@ -307,9 +309,7 @@ Status Run() {
       health.worker_cpu_s, wall_s, vio::io::PeakRssMb());
   if (FLAGS_out.empty()) return Status::Ok();
 
-  if (Status s = vio::run::WriteRunFiles(FLAGS_out, recorder, {sensors.cameras[0].name}, origin_ns); !s.ok()) {
-    return s;
-  }
+  if (Status s = recorder->Finish(); !s.ok()) return s;
   if (Status s = vio::io::WriteTum((fs::path(FLAGS_out) / "propagated.tum").string(), sink.sent_poses()); !s.ok())
     return s;
   vio::io::Json summary = vio::io::Json::Object();

@@ -10,7 +10,8 @@
 // the pipeline; the sliding window is monocular and refuses more than one). --backend overrides
 // the config's `estimator:` key. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
 // the true td by -X ms (vio/core/time.h). Missing or unreadable images are reported and skipped.
-// Writes into --out:
+// Writes into --out (calibration.csv and timing.csv as the frames come, so memory stays flat and
+// a run stopped midway keeps them up to its last frame; the rest at the end):
 //   trajectory.tum, trajectory.csv   T_w_b at the IMU time of each frame's state (t_cam + td); the
 //                                    CSV has EuRoC's 17 groundtruth columns (p, q wxyz, v, bg, ba)
 //   trajectory_aligned.tum           the same, SE(3)-aligned to the groundtruth (when present)
@@ -42,8 +43,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -86,7 +85,6 @@ namespace fs = std::filesystem;
 using vio::Status;
 using vio::StatusOr;
 using Clock = std::chrono::steady_clock;
-using vio::run::FrameRow;
 using vio::run::RunRecorder;
 using vio::run::Segment;
 
@@ -161,9 +159,9 @@ const Segment* LongestSegment(const std::vector<Segment>& segments) {
 /// Data time (s after the segment's first state) from which |td error| stays below the threshold.
 std::optional<double> TdConvergedAfter(const Segment& segment, double true_td) {
   std::optional<double> since;
-  for (const vio::EstimatorFrameOutput& e : segment.outputs) {
-    if (std::abs(e.camera0().td - true_td) * 1e3 < kTdConvergedMs) {
-      if (!since) since = e.t_cam - segment.outputs.front().t_cam;
+  for (const vio::run::TdSample& e : segment.td) {
+    if (std::abs(e.td - true_td) * 1e3 < kTdConvergedMs) {
+      if (!since) since = e.t_cam - segment.td.front().t_cam;
     } else {
       since.reset();
     }
@@ -173,32 +171,18 @@ std::optional<double> TdConvergedAfter(const Segment& segment, double true_td) {
 
 vio::io::Json OptionalNumber(const std::optional<double>& v) { return v ? vio::io::Json(*v) : vio::io::Json(); }
 
-vio::io::Json StageTimes(const std::vector<FrameRow>& rows) {
-  std::vector<double> total, frontend, estimator, solve, marginalization, initializer;
-  for (const FrameRow& r : rows) {
-    const vio::PipelineFrameOutput& o = r.output;
-    if (o.stage == vio::PipelineStage::kRejected) continue;
-    total.push_back(o.times.total_ms);
-    frontend.push_back(o.times.frontend_ms);
-    if (o.stage == vio::PipelineStage::kTracking && o.estimate) {
-      estimator.push_back(o.times.estimator_ms);
-      solve.push_back(o.estimate->solve_ms);
-      marginalization.push_back(o.estimate->marginalization_ms);
-    } else {
-      initializer.push_back(o.times.initializer_ms);
-    }
-  }
+vio::io::Json StageTimes(const vio::run::StageSamples& t) {
   vio::io::Json json = vio::io::Json::Object();
-  json.Set("frame_total_ms_median", vio::Percentile(total, 0.5))
-      .Set("frame_total_ms_p99", vio::Percentile(total, 0.99))
-      .Set("frontend_ms_median", vio::Percentile(frontend, 0.5))
-      .Set("initializer_ms_median", vio::Percentile(initializer, 0.5))
-      .Set("initializer_ms_p99", vio::Percentile(initializer, 0.99))
-      .Set("estimator_ms_median", vio::Percentile(estimator, 0.5))
-      .Set("estimator_ms_p99", vio::Percentile(estimator, 0.99))
-      .Set("solve_ms_median", vio::Percentile(solve, 0.5))
-      .Set("solve_ms_p99", vio::Percentile(solve, 0.99))
-      .Set("marginalization_ms_median", vio::Percentile(marginalization, 0.5));
+  json.Set("frame_total_ms_median", vio::Percentile(t.total, 0.5))
+      .Set("frame_total_ms_p99", vio::Percentile(t.total, 0.99))
+      .Set("frontend_ms_median", vio::Percentile(t.frontend, 0.5))
+      .Set("initializer_ms_median", vio::Percentile(t.initializer, 0.5))
+      .Set("initializer_ms_p99", vio::Percentile(t.initializer, 0.99))
+      .Set("estimator_ms_median", vio::Percentile(t.estimator, 0.5))
+      .Set("estimator_ms_p99", vio::Percentile(t.estimator, 0.99))
+      .Set("solve_ms_median", vio::Percentile(t.solve, 0.5))
+      .Set("solve_ms_p99", vio::Percentile(t.solve, 0.99))
+      .Set("marginalization_ms_median", vio::Percentile(t.marginalization, 0.5));
   return json;
 }
 
@@ -224,7 +208,7 @@ vio::io::Json TruthJson(const vio::sim::CameraTruth& truth) {
 }
 
 vio::io::Json CalibrationErrorJson(const Segment& segment, const vio::sim::CameraTruth& truth) {
-  const vio::CameraEstimate& e = segment.outputs.back().camera0();
+  const vio::CameraEstimate& e = segment.newest.camera0();
   vio::io::Json json = vio::io::Json::Object();
   json.Set("rotation_deg", vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI)
       .Set("translation_m", (e.T_b_c.p() - truth.T_b_c.p()).norm())
@@ -248,15 +232,9 @@ int DroppedFrames(const std::vector<vio::io::ImageRecord>& images) {
   return dropped;
 }
 
-/// What a rejected frame's message says first: the stage that refused it ("frontend", "estimator", ...).
-std::string RejectionKind(const std::string& message) {
-  const size_t colon = message.find(':');
-  return colon == std::string::npos ? message.substr(0, 40) : message.substr(0, colon);
-}
-
 /// Every input problem, counted by kind.
 vio::io::Json FaultsJson(const vio::io::EurocDataset& dataset, const vio::io::PlaybackStats& played,
-                         const vio::PipelineStats& stats, const std::vector<FrameRow>& rows) {
+                         const vio::PipelineStats& stats, const RunRecorder& recorder) {
   vio::io::Json read = vio::io::Json::Object();
   for (const auto& [key, count] : dataset.report().counts) read.Set(key, count);
   vio::io::Json imu = vio::io::Json::Object();
@@ -267,14 +245,8 @@ vio::io::Json FaultsJson(const vio::io::EurocDataset& dataset, const vio::io::Pl
       .Set("gaps", stats.imu_gaps)
       .Set("gaps_bridged", stats.imu_gaps_bridged)
       .Set("longest_gap_s", stats.longest_imu_gap_s);
-  int without_features = 0;
-  std::map<std::string, int> rejected;
-  for (const FrameRow& r : rows) {
-    if (r.output.stage == vio::PipelineStage::kRejected) ++rejected[RejectionKind(r.output.message)];
-    if (r.output.stage != vio::PipelineStage::kRejected && r.output.num_features == 0) ++without_features;
-  }
   vio::io::Json rejected_json = vio::io::Json::Object();
-  for (const auto& [kind, count] : rejected) rejected_json.Set(kind, count);
+  for (const auto& [kind, count] : recorder.rejected_by_stage()) rejected_json.Set(kind, count);
   vio::io::Json frames = vio::io::Json::Object();
   frames
       .Set("images_listed_missing",
@@ -282,7 +254,7 @@ vio::io::Json FaultsJson(const vio::io::EurocDataset& dataset, const vio::io::Pl
       .Set("images_unreadable", played.images_unreadable)
       .Set("dropped", DroppedFrames(dataset.images(0)))
       .Set("refused", played.frames_refused)
-      .Set("without_features", without_features)
+      .Set("without_features", recorder.frames_without_features())
       .Set("rejected_by_stage", std::move(rejected_json));
   // Per camera, by name: a camera that went silent or sent stamps backwards.
   vio::io::Json cameras = vio::io::Json::Object();
@@ -377,8 +349,10 @@ Status Run() {
   const vio::TimestampNs origin_ns = player->origin_ns();
 
   const Clock::time_point start = Clock::now();
-  RunRecorder recorder(origin_ns, start, FLAGS_progress_every_s);
-  PipelineConsumer consumer(&*pipeline, &recorder);
+  StatusOr<RunRecorder> recorder =
+      RunRecorder::Create(FLAGS_out, camera_names, origin_ns, start, FLAGS_progress_every_s);
+  if (!recorder.ok()) return recorder.status();
+  PipelineConsumer consumer(&*pipeline, &*recorder);
   const StatusOr<vio::io::PlaybackStats> played = player->Play(&consumer);
   if (!played.ok()) return played.status();
   pipeline->Flush();
@@ -386,29 +360,26 @@ Status Run() {
   const double wall_s = vio::run::WallSecondsSince(start);
 
   // Files.
-  if (Status s = vio::run::WriteRunFiles(FLAGS_out, recorder, camera_names, origin_ns); !s.ok()) return s;
-  const std::vector<Segment>& segments = recorder.segments();
+  if (Status s = recorder->Finish(); !s.ok()) return s;
+  const std::vector<Segment>& segments = recorder->segments();
   const fs::path out_dir(FLAGS_out);
 
   // Summary.
   const vio::PipelineStats& stats = pipeline->stats();
-  const double data_s = recorder.first_t() ? recorder.last_t() - *recorder.first_t() : 0.0;
-  int frames_tracked = 0;
-  for (const FrameRow& r : recorder.rows()) frames_tracked += r.output.stage == vio::PipelineStage::kTracking ? 1 : 0;
+  const double data_s = recorder->first_t() ? recorder->last_t() - *recorder->first_t() : 0.0;
   vio::io::Json init = vio::io::Json::Object();
-  init.Set("initialized", recorder.init_t_cam().has_value());
-  if (recorder.init_t_cam()) {
-    init.Set("data_time_s", *recorder.init_t_cam() - *recorder.first_t())
-        .Set("wall_time_s", OptionalNumber(recorder.init_wall_s()));
+  init.Set("initialized", recorder->init_t_cam().has_value());
+  if (recorder->init_t_cam()) {
+    init.Set("data_time_s", *recorder->init_t_cam() - *recorder->first_t())
+        .Set("wall_time_s", OptionalNumber(recorder->init_wall_s()));
   } else {
-    init.Set("last_reason", recorder.last_init_reason()).Set("last_message", recorder.last_init_message());
+    init.Set("last_reason", recorder->last_init_reason()).Set("last_message", recorder->last_init_message());
     vio::io::Json reasons = vio::io::Json::Object();
-    for (const auto& [reason, frames] : recorder.init_reason_frames()) reasons.Set(reason, frames);
+    for (const auto& [reason, frames] : recorder->init_reason_frames()) reasons.Set(reason, frames);
     init.Set("frames_by_reason", std::move(reasons));
   }
-  double pipeline_s = 0.0;
-  for (const FrameRow& r : recorder.rows()) pipeline_s += r.output.times.total_ms * 1e-3;
-  vio::io::Json speed = StageTimes(recorder.rows());
+  const double pipeline_s = recorder->pipeline_s();
+  vio::io::Json speed = StageTimes(recorder->stage_samples());
   speed.Set("data_s", data_s)
       .Set("wall_s", wall_s)
       .Set("x_real_time", wall_s > 0.0 ? data_s / wall_s : NAN)
@@ -418,7 +389,7 @@ Status Run() {
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
 
   std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
-  for (const vio::run::MinuteStats& m : recorder.minutes()) {
+  for (const vio::run::MinuteStats& m : recorder->minutes()) {
     peak_by_minute.push_back(m.peak_rss_mb);
     rss_by_minute.push_back(m.rss_mb);
     frame_ms_by_minute.push_back(m.frame_ms_mean);
@@ -438,7 +409,7 @@ Status Run() {
       .Set("config", FLAGS_config.empty() ? vio::io::Json() : vio::io::Json(FLAGS_config))
       .Set("time_shift_ms", FLAGS_time_shift_ms)
       .Set("frames", stats.frames_received)
-      .Set("frames_tracked", frames_tracked)
+      .Set("frames_tracked", recorder->frames_tracked())
       .Set("frames_rejected", stats.frames_rejected)
       .Set("images_unreadable", played->images_unreadable)
       .Set("frames_refused", played->frames_refused)
@@ -449,13 +420,13 @@ Status Run() {
       .Set("resets", stats.resets)
       .Set("initializer_restarts", stats.initializer_restarts)
       .Set("segments", static_cast<int>(segments.size()))
-      .Set("faults", FaultsJson(*dataset, *played, stats, recorder.rows()))
+      .Set("faults", FaultsJson(*dataset, *played, stats, *recorder))
       .Set("speed", std::move(speed))
       .Set("memory", std::move(memory))
       .Set("truth", TruthJson(*truth));
 
   // Calibration: the newest estimate, i.e. the end of the last segment.
-  summary.Set("final", segments.empty() ? vio::io::Json() : CalibrationJson(segments.back().outputs.back()));
+  summary.Set("final", segments.empty() ? vio::io::Json() : CalibrationJson(segments.back().newest));
   summary.Set("calibration_error", segments.empty() ? vio::io::Json() : CalibrationErrorJson(segments.back(), *truth));
 
   const Segment* longest = LongestSegment(segments);
