@@ -25,6 +25,7 @@
 //                                    whole run, and of the pipeline alone without image decoding;
 //                                    image_read_ms_mean: the pipeline thread's wait for each image),
 //                                    memory (peak, and per minute of data: peak and current RSS,
+//                                    the part of it this recorder's arrays hold,
 //                                    per-frame wall and processor time), faults (every input
 //                                    problem counted by kind: rejected IMU rows and samples with
 //                                    reasons, missing / unreadable images, dropped frames, IMU gaps
@@ -388,17 +389,19 @@ Status Run() {
       .Set("pipeline_s", pipeline_s)
       .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
 
-  std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
+  std::vector<double> peak_by_minute, rss_by_minute, recorder_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
   for (const vio::run::MinuteStats& m : recorder->minutes()) {
     peak_by_minute.push_back(m.peak_rss_mb);
     rss_by_minute.push_back(m.rss_mb);
+    recorder_by_minute.push_back(m.recorder_mb);
     frame_ms_by_minute.push_back(m.frame_ms_mean);
     frame_cpu_ms_by_minute.push_back(m.frame_cpu_ms_mean);
   }
   vio::io::Json memory = vio::io::Json::Object();
   memory.Set("peak_rss_mb", vio::io::PeakRssMb())
       .Set("peak_rss_mb_by_data_minute", vio::io::Json::Array(peak_by_minute))
-      .Set("rss_mb_by_data_minute", vio::io::Json::Array(rss_by_minute));
+      .Set("rss_mb_by_data_minute", vio::io::Json::Array(rss_by_minute))
+      .Set("recorder_mb_by_data_minute", vio::io::Json::Array(recorder_by_minute));
   speed.Set("frame_ms_mean_by_data_minute", vio::io::Json::Array(frame_ms_by_minute))
       .Set("frame_cpu_ms_mean_by_data_minute", vio::io::Json::Array(frame_cpu_ms_by_minute));
 

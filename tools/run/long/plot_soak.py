@@ -3,8 +3,9 @@
 
     plot_soak.py SUMMARY_JSON OUT_PNG
 
-Prints one line per minute (current and peak RSS, frames, mean wall and processor ms per frame),
-the growth after the first minute, and writes a two-panel plot (matplotlib, from the batch venv or
+Prints one line per minute (current and peak RSS, the part of it vio_run's recorder holds (the
+trajectory and the per-frame times kept for the end of the run), RSS without it, mean wall and
+processor ms per frame), the growth after the first minute, and writes a two-panel plot (matplotlib, from the batch venv or
 the system). The processor time is the pipeline thread's (CLOCK_THREAD_CPUTIME_ID), which other
 processes' load does not inflate; the wall time does depend on the load.
 """
@@ -17,16 +18,19 @@ def main():
     s = json.load(open(summary_path))
     mem, speed = s["memory"], s["speed"]
     rss = mem["rss_mb_by_data_minute"]
+    recorder = mem["recorder_mb_by_data_minute"]
+    rest = [r - h for r, h in zip(rss, recorder)]
     peak = mem["peak_rss_mb_by_data_minute"]
     wall = speed["frame_ms_mean_by_data_minute"]
     cpu = speed["frame_cpu_ms_mean_by_data_minute"]
-    print("minute  rss_MiB  peak_MiB  frame_wall_ms  frame_cpu_ms")
-    for i, (r, p, w, c) in enumerate(zip(rss, peak, wall, cpu)):
-        print("%6d  %7.1f  %8.1f  %13.2f  %12.2f" % (i + 1, r, p, w, c))
+    print("minute  rss_MiB  peak_MiB  recorder_MiB  rss_less_recorder_MiB  frame_wall_ms  frame_cpu_ms")
+    for i, (r, p, h, w, c) in enumerate(zip(rss, peak, recorder, wall, cpu)):
+        print("%6d  %7.1f  %8.1f  %12.2f  %21.1f  %13.2f  %12.2f" % (i + 1, r, p, h, r - h, w, c))
     if len(rss) >= 3:
-        later = rss[1:]
-        print("RSS after minute 1: %.1f to %.1f MiB (last - second minute: %+.1f MiB)"
-              % (min(later), max(later), rss[-1] - rss[1]))
+        for name, values in (("RSS", rss), ("RSS less the recorder", rest)):
+            later = values[1:]
+            print("%s after minute 1: %.1f to %.1f MiB (last - second minute: %+.1f MiB)"
+                  % (name, min(later), max(later), values[-1] - values[1]))
         half = len(cpu) // 2
         first, second = cpu[1:half], cpu[half:]
         if first and second:
@@ -45,6 +49,7 @@ def main():
     fig, (a, b) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     a.plot(minutes, rss, "o-", label="RSS at the end of the minute")
     a.plot(minutes, peak, "s--", label="peak RSS so far")
+    a.plot(minutes, rest, "^-", label="RSS less the capacity of vio_run's recorder arrays")
     a.set_ylabel("MiB")
     a.set_ylim(bottom=0)
     a.legend()

@@ -122,6 +122,7 @@ void RunRecorder::CloseMinute() {
   MinuteStats m;
   m.peak_rss_mb = vio::io::PeakRssMb();
   m.rss_mb = vio::io::CurrentRssMb();
+  m.recorder_mb = HeldMb();
   m.frames = minute_frames_;
   m.frame_ms_mean = minute_frames_ > 0 ? minute_wall_ms_ / minute_frames_ : NAN;
   m.frame_cpu_ms_mean = minute_frames_ > 0 ? minute_cpu_ms_ / minute_frames_ : NAN;
@@ -209,6 +210,18 @@ void RunRecorder::LogProgress(const vio::PipelineFrameOutput& o) {
   next_progress_t_ = o.t_cam + progress_every_s_;
   frames_since_progress_ = 0;
   last_progress_wall_ = wall;
+}
+
+double RunRecorder::HeldMb() const {
+  const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  size_t held = bytes(segments_);
+  for (const Segment& s : segments_) held += bytes(s.poses) + bytes(s.states) + bytes(s.td);
+  for (const std::vector<double>* v : {&stage_samples_.total, &stage_samples_.frontend, &stage_samples_.estimator,
+                                       &stage_samples_.solve, &stage_samples_.marginalization,
+                                       &stage_samples_.initializer}) {
+    held += bytes(*v);
+  }
+  return static_cast<double>(held) / (1024.0 * 1024.0);
 }
 
 Status RunRecorder::Finish() {

@@ -30,6 +30,9 @@ using Clock = std::chrono::steady_clock;
 struct MinuteStats {
   double peak_rss_mb = 0.0;
   double rss_mb = 0.0;
+  /// Of the RSS, what the recorder itself holds (RunRecorder::HeldMb): RSS minus this is the
+  /// pipeline's and the dataset's.
+  double recorder_mb = 0.0;
   int frames = 0;
   double frame_ms_mean = 0.0;
   double frame_cpu_ms_mean = 0.0;
@@ -92,6 +95,8 @@ class RunRecorder {
   const std::map<std::string, int>& rejected_by_stage() const { return rejected_by_stage_; }
   /// The pipeline's wall time over all frames (s).
   double pipeline_s() const { return pipeline_s_; }
+  /// Memory the recorder's arrays hold now (their capacity, MiB).
+  double HeldMb() const;
 
  private:
   RunRecorder(std::string out_dir, std::vector<std::string> camera_names, vio::TimestampNs origin_ns,
