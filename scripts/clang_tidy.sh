@@ -25,6 +25,8 @@ trap 'rm -f "$log"' EXIT
 nice -n 10 run-clang-tidy -quiet -p "$build" -j "$jobs" -extra-arg=-Wno-unknown-warning-option \
   "^$root/($filter).*\.cc$" > "$log" 2>&1 || true
 
+# run-clang-tidy 14 always passes --use-color: strip the escape sequences, or no line would match.
+sed -i 's/\x1b\[[0-9;]*m//g' "$log"
 # A finding: "path:line:col: warning|error: text [check]", once even when several TUs include it.
 findings=$(grep -E '^/[^ ]+:[0-9]+:[0-9]+: (warning|error): .*\[[a-z0-9.,-]+\]$' "$log" | grep -v "^$build/" |
   sed "s|^$root/||" | sort -u || true)
