@@ -216,9 +216,9 @@ double RunRecorder::HeldMb() const {
   const auto bytes = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   size_t held = bytes(segments_);
   for (const Segment& s : segments_) held += bytes(s.poses) + bytes(s.states) + bytes(s.td);
-  for (const std::vector<double>* v : {&stage_samples_.total, &stage_samples_.frontend, &stage_samples_.estimator,
-                                       &stage_samples_.solve, &stage_samples_.marginalization,
-                                       &stage_samples_.initializer}) {
+  for (const std::vector<double>* v :
+       {&stage_samples_.total, &stage_samples_.frontend, &stage_samples_.estimator, &stage_samples_.solve,
+        &stage_samples_.marginalization, &stage_samples_.initializer}) {
     held += bytes(*v);
   }
   return static_cast<double>(held) / (1024.0 * 1024.0);
