@@ -17,8 +17,10 @@ set(VIO_SANITIZE_SUBSET
   factors_test marginalization_test estimator_input_test pose_manifold_test)
 # Its part that CI builds and runs (label "sanitize_ci" instead of "sanitize", target
 # sanitize_ci_subset; .ci/run via scripts/test_sanitize.sh --ci): the suites that need only
-# vio_core, vio_io and vio_eval, and the replays of the harnesses over vio_io. Chosen by compile cost: everything past these pulls in Ceres
-# and the estimator, which is most of the ASan compile time on a 2-core machine (README, "Sanitizers").
+# vio_core, vio_io and vio_eval, and the replays of every fuzz harness (test/fuzz). Chosen by compile
+# cost: the test suites past these pull in Ceres and the estimator, most of the ASan compile time on a
+# 2-core machine (README, "Sanitizers"); the fuzz harnesses over the options and the pipeline build
+# those libraries under ASan anyway, not their test suites.
 set(VIO_SANITIZE_CI_SUBSET
   camera_test imu_buffer_test imu_test pose_interpolation_test preintegration_test se3_test so3_test stats_test
   status_test
