@@ -206,6 +206,13 @@ msckf:
   focal_sigma_px: 5.0           # fx, fy (always from here: the hand-off has no intrinsics covariance)
   principal_point_sigma_px: 5.0 # cx, cy
   distortion_sigma: 0.01        # each distortion coefficient
+  # --- Zero-velocity update at a standstill: v = 0 and the IMU samples read bias and gravity ---
+  zupt_enabled: true            # standstill: median camera-0 feature motion below the disparity and
+  zupt_max_disparity_px: 0.5    # the measurement passes its chi-square gate; then it updates the
+  zupt_min_features: 10         # filter and the frame is not cloned (the moving clones stay)
+  zupt_chi2_probability: 0.99   # gate of the whitened zero-velocity measurement
+  zupt_velocity_sigma_m_s: 0.01 # std of "v_w_b = 0"
+  zupt_imu_noise_scale: 1.0     # times the IMU's white noise in the measurement's IMU rows
   # --- Failure detection ---
   max_frames_without_update: 20 # camera-0 frames in a row with no feature passing the update
   max_gyro_bias: 1.0            # rad/s

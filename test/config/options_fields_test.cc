@@ -166,6 +166,15 @@ TEST(OptionsFields, TheHeaderParseFindsFieldsAndSkipsSections) {
   EXPECT_NE(std::find(estimator.begin(), estimator.end(), "window_size"), estimator.end());
   EXPECT_NE(std::find(estimator.begin(), estimator.end(), "robust_loss"), estimator.end());
   EXPECT_TRUE(backend.at("BackendOptions").empty());
+  // Fields after a section comment inside a struct (the MSCKF's zero-velocity update) are found too.
+  const std::map<std::string, std::vector<std::string>> msckf =
+      FieldsWithDefaults(std::string(VIO_SOURCE_DIR) + "/backend/msckf/include/vio/msckf/options.h");
+  ASSERT_EQ(msckf.count("MsckfOptions"), 1u);
+  const std::vector<std::string>& filter = msckf.at("MsckfOptions");
+  for (const char* f : {"zupt_enabled", "zupt_max_disparity_px", "zupt_min_features", "zupt_chi2_probability",
+                        "zupt_velocity_sigma_m_s", "max_imu_gap_s"}) {
+    EXPECT_NE(std::find(filter.begin(), filter.end(), f), filter.end()) << f;
+  }
 }
 
 }  // namespace

@@ -97,6 +97,21 @@ TEST(OptionsPipeline, ValuesOverrideDefaults) {
   EXPECT_EQ(options->frontend.max_features, 120);
 }
 
+TEST(OptionsPipeline, MsckfZeroVelocityKeysAreReadAndValidated) {
+  const std::string path = WriteConfig(
+      "pipeline_msckf_zupt", "msckf:\n  zupt_enabled: false\n  zupt_max_disparity_px: 0.8\n  zupt_min_features: 20\n");
+  const StatusOr<PipelineOptions> options = LoadPipelineOptions(path);
+  ASSERT_TRUE(options.ok()) << options.status().message();
+  EXPECT_FALSE(options->msckf.zupt_enabled);
+  EXPECT_EQ(options->msckf.zupt_max_disparity_px, 0.8);
+  EXPECT_EQ(options->msckf.zupt_min_features, 20);
+  EXPECT_EQ(options->msckf.zupt_chi2_probability, MsckfOptions().zupt_chi2_probability);
+  MsckfOptions bad = options->msckf;
+  bad.zupt_max_disparity_px = -0.8;
+  ASSERT_FALSE(bad.Validate().ok());
+  EXPECT_NE(bad.Validate().message().find("msckf.zupt_max_disparity_px"), std::string::npos);
+}
+
 TEST(OptionsPipeline, ImuNoiseScaleMultipliesTheSensorDensities) {
   const std::string path =
       WriteConfig("pipeline_imu", "imu:\n  gyro_noise_density_scale: 8\n  accel_noise_density_scale: 10\n");

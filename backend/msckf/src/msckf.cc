@@ -16,6 +16,7 @@
 #include "vio/msckf/state.h"
 #include "vio/msckf/triangulation.h"
 #include "vio/msckf/update.h"
+#include "vio/msckf/zupt.h"
 
 namespace vio {
 namespace {
@@ -151,6 +152,11 @@ struct MsckfEstimator::Impl {
   StackedMeasurement Update(const std::vector<TrackKey>& keys);
   void ApplyCorrection(const Eigen::VectorXd& dx);
   void MarginalizeOldestClone();
+  /// At a standstill (vio/msckf/zupt.h; the state propagated to the frame from `t_previous`):
+  /// applies the zero-velocity update and returns true; else changes nothing.
+  bool ZeroVelocityUpdate(const TrackedFrame& frame, double t_previous, const ImuBuffer& imu);
+  /// Removes the other cameras' observations exposed after the newest clone.
+  void DropObservationsAfterNewestClone();
   Status CheckHealth();
   double ChiSquare(int dof);
   EstimatorFrameOutput MakeOutput(double t_cam) const;
@@ -177,6 +183,11 @@ struct MsckfEstimator::Impl {
   std::map<int, double> chi2_table;
   int frames_without_update = 0;
   std::optional<PropagatedState> propagated;
+  /// Camera 0's features of the previous base frame (the standstill detector's disparity).
+  std::vector<FeatureObservation> previous_base_features;
+  std::map<int, double> zupt_chi2_table;
+  int zero_velocity_updates = 0;  ///< since Start()
+  int standstill_frames = 0;      ///< base frames in a row with a zero-velocity update
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -192,6 +203,9 @@ void MsckfEstimator::Impl::Reset() {
   P.resize(0, 0);
   frames_without_update = 0;
   propagated.reset();
+  previous_base_features.clear();
+  zero_velocity_updates = 0;
+  standstill_frames = 0;
 }
 
 Status MsckfEstimator::Impl::Fail(EstimatorFailure reason, const std::string& message) {
@@ -322,6 +336,9 @@ Status MsckfEstimator::Impl::Start(const InitEstimate& estimate, const std::vect
   }
   AddClone(replay.front()->t, imu);
   AddObservations(*replay.front());
+  previous_base_features = replay.front()->features;
+  zero_velocity_updates = 0;
+  standstill_frames = 0;
   for (size_t k = 1; k < replay.size(); ++k) {
     StatusOr<EstimatorFrameOutput> out = AddFrame(*replay[k], imu);
     if (!out.ok() && status != EstimatorStatus::kTracking) {
@@ -631,6 +648,66 @@ void MsckfEstimator::Impl::ApplyCorrection(const Eigen::VectorXd& dx) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Zero-velocity update.
+
+bool MsckfEstimator::Impl::ZeroVelocityUpdate(const TrackedFrame& frame, double t_previous, const ImuBuffer& imu) {
+  const std::optional<double> disparity =
+      msckf::MedianPixelDisparity(previous_base_features, frame.features, options.zupt_min_features);
+  VLOG(2) << "msckf: frame at " << Seconds(frame.t) << ": camera-0 disparity "
+          << (disparity ? std::to_string(*disparity) + " px" : std::string("unknown (too few common features)"));
+  if (!disparity || !(*disparity < options.zupt_max_disparity_px)) return false;
+  // The samples since the previous base frame; their spacing gives the discrete noise.
+  const std::vector<ImuSample> slice = imu.Slice(t_previous, imu_state.t);
+  std::vector<ImuSample> samples;
+  for (const ImuSample& sample : slice) {
+    if (sample.t > t_previous && sample.t <= imu_state.t) samples.push_back(sample);
+  }
+  if (samples.empty() || slice.size() < 2) return false;
+  const double period = (slice.back().t - slice.front().t) / static_cast<double>(slice.size() - 1);
+  if (!(period > 0.0)) return false;
+  const msckf::ZeroVelocityMeasurement m =
+      msckf::MakeZeroVelocityMeasurement(imu_state, samples, sensors.imu_noise, period, options.zupt_velocity_sigma_m_s,
+                                         GravityWorld(), options.zupt_imu_noise_scale);
+  // Whitened rows over the whole state (the measurement sees the IMU block only).
+  const int rows = static_cast<int>(m.residual.size());
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(rows, dim());
+  H.leftCols<kImuDim>() = m.sigma.cwiseInverse().asDiagonal() * m.H;
+  const Eigen::VectorXd r = m.residual.cwiseQuotient(m.sigma);
+  auto it = zupt_chi2_table.find(rows);
+  if (it == zupt_chi2_table.end()) {
+    it = zupt_chi2_table.emplace(rows, msckf::ChiSquareQuantile(options.zupt_chi2_probability, rows)).first;
+  }
+  const double chi2 = msckf::MahalanobisSquared(H, r, P, 1.0);
+  if (!(chi2 < it->second)) {
+    VLOG(1) << "msckf: frame at " << Seconds(frame.t) << " still in the image (disparity " << *disparity
+            << " px) but the zero-velocity measurement fails its gate (chi2 " << chi2 << " >= " << it->second
+            << "; its velocity rows alone " << msckf::MahalanobisSquared(H.topRows<3>(), r.head<3>(), P, 1.0) << ")";
+    return false;
+  }
+  ApplyCorrection(msckf::EkfUpdate(H, r, 1.0, &P));
+  if (standstill_frames == 0) {
+    LOG(INFO) << "msckf: standstill at " << Seconds(frame.t) << " (disparity " << *disparity << " px, chi2 " << chi2
+              << " of " << rows << " rows): zero-velocity updates, no clones";
+  }
+  ++standstill_frames;
+  ++zero_velocity_updates;
+  return true;
+}
+
+void MsckfEstimator::Impl::DropObservationsAfterNewestClone() {
+  const double newest = clones.back().t_cam;
+  for (auto it = tracks.begin(); it != tracks.end();) {
+    std::vector<Observation>& obs = it->second.observations;
+    obs.erase(std::remove_if(obs.begin(), obs.end(),
+                             [&](const Observation& o) {
+                               return o.camera != 0 && o.t_cam + cameras[o.camera].td - td0() > newest;
+                             }),
+              obs.end());
+    it = obs.empty() ? tracks.erase(it) : std::next(it);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Frames.
 
 Status MsckfEstimator::Impl::CheckHealth() {
@@ -718,6 +795,26 @@ StatusOr<EstimatorFrameOutput> MsckfEstimator::Impl::AddBaseFrame(const TrackedF
   }
   const ImuState previous = imu_state;
   if (Status s = PropagateTo(t_imu, imu); !s.ok()) return Status::Error("msckf AddFrame(): " + s.message());
+  if (options.zupt_enabled && ZeroVelocityUpdate(frame, previous.t, imu)) {
+    // A standstill: no clone, the frame's features are not stored (see MsckfOptions::zupt_enabled),
+    // nor the other cameras' since the newest clone (they would pile up while standing).
+    previous_base_features = frame.features;
+    DropObservationsAfterNewestClone();
+    frames_without_update = 0;
+    if (Status s = CheckHealth(); !s.ok()) return s;
+    EstimatorFrameOutput out = MakeOutput(frame.t);
+    RestartPropagation(imu);
+    out.solve_ms = MsSince(start_time);
+    out.solve_cpu_ms = CpuMsSince(cpu_start);
+    out.total_ms = out.solve_ms;
+    return out;
+  }
+  if (standstill_frames > 0) {
+    LOG(INFO) << "msckf: moving again at " << Seconds(frame.t) << " after " << standstill_frames
+              << " zero-velocity updates";
+    standstill_frames = 0;
+  }
+  previous_base_features = frame.features;
   CorrectInterpolation(previous, imu);
   AddClone(frame.t, imu);
   AddObservations(frame);
@@ -808,6 +905,7 @@ std::optional<MsckfSnapshot> MsckfEstimator::Snapshot() const {
   }
   s.pose_covariance = m.P.topLeftCorner<6, 6>();
   s.num_clones = static_cast<int>(m.clones.size());
+  s.zero_velocity_updates = m.zero_velocity_updates;
   s.state_dim = m.dim();
   return s;
 }

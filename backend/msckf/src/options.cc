@@ -41,6 +41,10 @@ Status MsckfOptions::Validate() const {
            Positive("focal_sigma_px", focal_sigma_px),
            Positive("principal_point_sigma_px", principal_point_sigma_px),
            Positive("distortion_sigma", distortion_sigma),
+           Positive("zupt_max_disparity_px", zupt_max_disparity_px),
+           AtLeast("zupt_min_features", zupt_min_features, 1),
+           Positive("zupt_velocity_sigma_m_s", zupt_velocity_sigma_m_s),
+           Positive("zupt_imu_noise_scale", zupt_imu_noise_scale),
            AtLeast("max_frames_without_update", max_frames_without_update, 1),
            Positive("max_gyro_bias", max_gyro_bias),
            Positive("max_accel_bias", max_accel_bias),
@@ -50,6 +54,9 @@ Status MsckfOptions::Validate() const {
   }
   if (!(chi2_probability > 0.0 && chi2_probability < 1.0)) {
     return Status::Error("msckf.chi2_probability must be in (0, 1), got " + std::to_string(chi2_probability));
+  }
+  if (!(zupt_chi2_probability > 0.0 && zupt_chi2_probability < 1.0)) {
+    return Status::Error("msckf.zupt_chi2_probability must be in (0, 1), got " + std::to_string(zupt_chi2_probability));
   }
   if (min_track_observations > max_clones) {
     return Status::Error("msckf.min_track_observations must be <= max_clones, got " +

@@ -8,32 +8,15 @@
 
 #include <gtest/gtest.h>
 
-#include "sim_run.h"
+#include "msckf_fixture.h"
 #include "vio/msckf/msckf.h"
 
 namespace vio {
 namespace {
 
-struct Fixture {
-  sim::SimulatedSequence sequence;
-  std::vector<TrackedFrame> frames;
-  InitEstimate handoff;
-  ImuBuffer imu;
-};
+using msckf_test::Fixture;
 
-Fixture Make() {
-  sim::Scenario scenario = sim::HuangCircleScenario(/*td_s=*/0.02, /*seed=*/5);
-  scenario.trajectory.circle.duration_s = 8.0;
-  scenario.trajectory.circle.laps = 0.4;
-  scenario.features.max_per_frame = 80;
-  StatusOr<sim::SimulatedSequence> seq = sim::SimulateFeatures(scenario);
-  CHECK(seq.ok()) << seq.status().message();
-  Fixture f{std::move(seq).value(), {}, {}, {}};
-  f.frames = sim::ToTrackedFrames(f.sequence, 0, sim::PixelSource::kNoisy);
-  f.handoff = estimator_bench::TruthHandoff(f.sequence, f.frames, estimator_bench::SimRunOptions());
-  for (const ImuSample& s : f.sequence.ImuSamples()) CHECK(f.imu.Add(s).ok());
-  return f;
-}
+Fixture Make() { return msckf_test::MakeFixture(msckf_test::ShortCircleScenario()); }
 
 MsckfEstimator MakeFilter(const Fixture& f) {
   MsckfSensors sensors;

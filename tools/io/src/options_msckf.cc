@@ -34,6 +34,12 @@ void VisitFields(MsckfOptions* o, Visitor&& visit) {
   visit("focal_sigma_px", &o->focal_sigma_px);
   visit("principal_point_sigma_px", &o->principal_point_sigma_px);
   visit("distortion_sigma", &o->distortion_sigma);
+  visit("zupt_enabled", &o->zupt_enabled);
+  visit("zupt_max_disparity_px", &o->zupt_max_disparity_px);
+  visit("zupt_min_features", &o->zupt_min_features);
+  visit("zupt_chi2_probability", &o->zupt_chi2_probability);
+  visit("zupt_velocity_sigma_m_s", &o->zupt_velocity_sigma_m_s);
+  visit("zupt_imu_noise_scale", &o->zupt_imu_noise_scale);
   visit("max_frames_without_update", &o->max_frames_without_update);
   visit("max_gyro_bias", &o->max_gyro_bias);
   visit("max_accel_bias", &o->max_accel_bias);

@@ -17,6 +17,14 @@
 //      stacked, compressed by QR and applied in one EKF update (vio/msckf/update.h);
 //   4. the oldest clone is marginalized when there are more than max_clones (its rows and columns
 //      dropped once its features have been used).
+// At a standstill (MsckfOptions::zupt_enabled; detected after step 1: camera 0's median feature
+// motion since the previous base frame below zupt_max_disparity_px and the zero-velocity measurement
+// inside its chi-square gate) steps 2-4 are replaced by the zero-velocity update (vio/msckf/zupt.h):
+// no clone is taken and the frame's features are not stored, so the window keeps the clones from
+// before the stop (they have parallax) instead of filling with clones at one place, where no feature
+// triangulates and the filter would fail for lack of updates. The next moving frame is cloned as
+// usual and its tracks continue from their observations before the stop. Yaw and global position
+// stay unobservable: the gravity rows' Jacobian -[R^T g]_x has rotation about g in its null space.
 // Observations of other cameras (FeatureObservation::camera > 0) are kept until a clone follows
 // their exposure; their pose is then interpolated, times the IMU's correction of the interpolation
 // (msckf::InterpolationCorrection, computed once when the later clone is taken and then held
@@ -43,7 +51,8 @@
 //
 // Failure (status() kFailed, until Reset()): a non-finite state or covariance, |bg| or |ba| beyond
 // bounds, an IMU gap, or MsckfOptions::max_frames_without_update base frames in a row in which
-// no feature passed the gate. Never a NaN state: the check runs after every update.
+// no feature passed the gate (a zero-velocity update counts as an update). Never a NaN state: the
+// check runs after every update.
 
 #include <memory>
 #include <optional>
@@ -80,6 +89,7 @@ struct MsckfSnapshot {
   PoseCovariance pose_covariance = PoseCovariance::Zero();
   int num_clones = 0;
   int state_dim = 0;
+  int zero_velocity_updates = 0;  ///< since Start() (MsckfOptions::zupt_enabled)
 };
 
 class MsckfEstimator final : public Estimator {

@@ -55,6 +55,21 @@ struct MsckfOptions {
   double principal_point_sigma_px = 5.0;        ///< initial std of cx, cy
   double distortion_sigma = 0.01;               ///< initial std of each distortion coefficient
 
+  // --- Zero-velocity update at a standstill (vio/msckf/zupt.h) ---
+  /// A base frame is a standstill when the median pixel distance of camera 0's features between it
+  /// and the previous base frame is below zupt_max_disparity_px and the zero-velocity measurement
+  /// (v = 0, every IMU sample since the previous base frame reading bias and gravity) passes its
+  /// chi-square gate. Then that measurement updates the filter, the frame is not cloned and its
+  /// features are not stored (the window keeps the clones from before, which have parallax).
+  bool zupt_enabled = true;
+  double zupt_max_disparity_px = 0.5;  ///< median feature motion between base frames (pixels)
+  int zupt_min_features = 10;          ///< features in both frames the disparity needs
+  /// Probability of the chi-square gate of the whitened zero-velocity measurement.
+  double zupt_chi2_probability = 0.99;
+  double zupt_velocity_sigma_m_s = 0.01;  ///< std of "v_w_b = 0" (m/s)
+  /// Multiplies the IMU's discrete white noise (sensors' ImuNoise) in the measurement's IMU rows.
+  double zupt_imu_noise_scale = 1.0;
+
   // --- Failure detection ---
   /// Base frames in a row in which features were ready but none passed the gate (or none could be
   /// used while tracks existed) before the filter fails (too few tracks).
