@@ -124,12 +124,12 @@ bool KeyNamesField(const std::string& key, const std::string& field) {
   return true;
 }
 
-TEST(OptionsFields, TheImuAndRecoverySectionsHoldEveryFieldOfTheirStructs) {
+TEST(OptionsFields, TheImuRecoveryAndStagingSectionsHoldEveryFieldOfTheirStructs) {
   const YAML::Node all = PipelineOptionsToYaml(PipelineOptions());
   const std::string header = std::string(VIO_SOURCE_DIR) + "/backend/pipeline/include/vio/backend/pipeline_options.h";
   const std::map<std::string, std::vector<std::string>> structs = FieldsWithDefaults(header);
   const std::vector<std::pair<std::string, std::vector<std::string>>> sections = {
-      {"imu", {"ImuNoiseScale", "ImuRange"}}, {"recovery", {"RecoveryOptions"}}};
+      {"imu", {"ImuNoiseScale", "ImuRange"}}, {"recovery", {"RecoveryOptions"}}, {"staging", {"StagingOptions"}}};
   for (const auto& [section, names] : sections) {
     ASSERT_TRUE(all[section] && all[section].IsMap()) << section;
     size_t num_fields = 0;

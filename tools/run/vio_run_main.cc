@@ -2,10 +2,19 @@
 // sequence.
 //
 //   vio_run --dataset DIR --out DIR [--config FILE] [--backend window|msckf] [--cameras cam0,...]
-//           [--time_shift_ms X] [--max_seconds S] [--prefetch_images N]
+//           [--time_shift_ms X] [--max_seconds S] [--prefetch_images N] [--pipeline_threads 1|2]
+//           [--frontend_prediction_lag 0|1]
 //
 // Images are decoded N ahead on a worker thread (default 4), as a camera driver would hand them
 // over decoded; --prefetch_images 0 decodes them on the pipeline's thread (the one-core figure).
+// --pipeline_threads 1 (default) runs the pipeline on the replay's thread; 2 runs it in a
+// vio::Runtime with the frontend on a thread of its own (frontend of frame k+1 while the estimator
+// takes frame k), which needs staging.frontend_prediction_lag 1 and so sets it; the replay waits
+// for room in the runtime's queues (--max_queued_images), so nothing is dropped, and the outputs
+// equal those of --pipeline_threads 1 with --frontend_prediction_lag 1. summary.json's speed
+// section has the frames per second of the whole run and the image-in to pose-out latency (from the
+// image's hand-over to the pipeline to its output; a replay as fast as the pipeline goes, so with
+// the frames waiting in the queue).
 // Uses imu0 and the cameras of --cameras (default cam0; the first listed is the base camera 0 of
 // the pipeline; the sliding window is monocular and refuses more than one). --backend overrides
 // the config's `estimator:` key. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
@@ -41,12 +50,16 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include <gflags/gflags.h>
@@ -54,6 +67,7 @@
 #include <opencv2/core.hpp>
 
 #include "vio/backend/pipeline.h"
+#include "vio/backend/runtime.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
 #include "vio/core/time.h"
@@ -79,6 +93,11 @@ DEFINE_double(progress_every_s, 5.0, "Log a progress line every this many second
 DEFINE_int32(opencv_threads, 1, "OpenCV worker threads (1 = the single-core figure)");
 DEFINE_int32(prefetch_images, 4,
              "Images decoded ahead on a worker thread (0 = decode on the pipeline's thread: the single-core figure)");
+DEFINE_int32(pipeline_threads, 1,
+             "1: the pipeline on the replay's thread; 2: a vio::Runtime with the frontend on its own thread (sets "
+             "staging.frontend_prediction_lag 1)");
+DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 | 1; -1 = the config's");
+DEFINE_int32(max_queued_images, 2, "--pipeline_threads 2: images waiting for the frontend before the replay waits");
 
 namespace {
 
@@ -132,21 +151,96 @@ vio::io::Json CameraNamesJson(const std::vector<std::string>& names) {
 vio::io::Json Vector(const Eigen::Vector3d& v) { return vio::io::Json::Array({v.x(), v.y(), v.z()}); }
 vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) { return vio::io::Json::Array({q.x(), q.y(), q.z(), q.w()}); }
 
+/// Image hand-over to output of each frame with an estimate (ms): the image-in to pose-out latency.
+class LatencyMeter {
+ public:
+  void ImageIn(double t_cam) { in_.emplace_back(t_cam, Clock::now()); }
+  void Out(const vio::PipelineFrameOutput& o, Clock::time_point at) {
+    while (!in_.empty() && in_.front().first < o.t_cam - 1e-6) in_.pop_front();  // refused before the queue
+    if (in_.empty() || std::abs(in_.front().first - o.t_cam) > 1e-6) return;
+    if (o.estimate) ms_.push_back(std::chrono::duration<double, std::milli>(at - in_.front().second).count());
+    in_.pop_front();
+  }
+  const std::vector<double>& ms() const { return ms_; }
+
+ private:
+  std::deque<std::pair<double, Clock::time_point>> in_;
+  std::vector<double> ms_;
+};
+
 /// The pipeline as the dataset player's consumer; its outputs go to the recorder as they come.
 class PipelineConsumer : public vio::io::PlaybackConsumer {
  public:
-  PipelineConsumer(vio::VioPipeline* pipeline, RunRecorder* recorder) : pipeline_(pipeline), recorder_(recorder) {}
+  PipelineConsumer(vio::VioPipeline* pipeline, RunRecorder* recorder, LatencyMeter* latency)
+      : pipeline_(pipeline), recorder_(recorder), latency_(latency) {}
   Status AddImu(const vio::ImuSample& sample) override { return pipeline_->AddImu(sample); }
   Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
+    if (camera == 0) latency_->ImageIn(t_cam);
     return pipeline_->AddImage(camera, t_cam, image);
   }
   void AfterMeasurement() override {
-    for (const vio::PipelineFrameOutput& o : pipeline_->TakeOutputs()) recorder_->Add(o);
+    const Clock::time_point now = Clock::now();
+    for (const vio::PipelineFrameOutput& o : pipeline_->TakeOutputs()) {
+      if (o.camera == 0) latency_->Out(o, now);
+      recorder_->Add(o);
+    }
   }
 
  private:
   vio::VioPipeline* pipeline_;
   RunRecorder* recorder_;
+  LatencyMeter* latency_;
+};
+
+/// A vio::Runtime (--pipeline_threads 2) as the player's consumer: waits for room in its queues
+/// (nothing dropped); the outputs come on the runtime's worker and go to the recorder here.
+class RuntimeConsumer : public vio::io::PlaybackConsumer {
+ public:
+  RuntimeConsumer(RunRecorder* recorder, LatencyMeter* latency) : recorder_(recorder), latency_(latency) {}
+  Status Attach(vio::Runtime* runtime, int max_queued_images) {
+    runtime_ = runtime;
+    max_queued_images_ = max_queued_images;
+    vio::RuntimeCallbacks callbacks;
+    callbacks.on_frame = [this](const vio::PipelineFrameOutput& o) {
+      const Clock::time_point now = Clock::now();
+      std::lock_guard<std::mutex> lock(mutex_);
+      delivered_.emplace_back(o, now);
+    };
+    return runtime->SetCallbacks(std::move(callbacks));
+  }
+  Status AddImu(const vio::ImuSample& sample) override {
+    for (;;) {
+      const Status pushed = runtime_->PushImu(sample);
+      if (pushed.code() != vio::StatusCode::kUnavailable) return pushed;
+      std::this_thread::sleep_for(kRoomPoll);  // the IMU queue is full
+    }
+  }
+  Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
+    while (runtime_->queued_images() >= max_queued_images_) std::this_thread::sleep_for(kRoomPoll);
+    if (camera == 0) latency_->ImageIn(t_cam);
+    return runtime_->PushImage(camera, t_cam, image);
+  }
+  void AfterMeasurement() override {
+    std::vector<std::pair<vio::PipelineFrameOutput, Clock::time_point>> delivered;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      delivered.swap(delivered_);
+    }
+    for (const auto& [o, at] : delivered) {
+      if (o.camera == 0) latency_->Out(o, at);
+      recorder_->Add(o);
+    }
+  }
+
+ private:
+  static constexpr std::chrono::microseconds kRoomPoll{200};
+
+  RunRecorder* recorder_;
+  LatencyMeter* latency_;
+  vio::Runtime* runtime_ = nullptr;
+  int max_queued_images_ = 1;
+  std::mutex mutex_;
+  std::vector<std::pair<vio::PipelineFrameOutput, Clock::time_point>> delivered_;
 };
 
 /// The segment with the most poses; nullptr when nothing was tracked.
@@ -330,6 +424,11 @@ Status Run() {
   if (!(FLAGS_max_seconds >= 0.0)) return Status::Error("--max_seconds must be >= 0");
   if (!(FLAGS_progress_every_s > 0.0)) return Status::Error("--progress_every_s must be > 0");
   if (FLAGS_prefetch_images < 0) return Status::Error("--prefetch_images must be >= 0");
+  if (FLAGS_pipeline_threads != 1 && FLAGS_pipeline_threads != 2) return Status::Error("--pipeline_threads: 1 or 2");
+  if (FLAGS_frontend_prediction_lag < -1 || FLAGS_frontend_prediction_lag > 1) {
+    return Status::Error("--frontend_prediction_lag: 0, 1 or -1 (the config's)");
+  }
+  if (FLAGS_max_queued_images < 1) return Status::Error("--max_queued_images must be >= 1");
   cv::setNumThreads(FLAGS_opencv_threads);
 
   StatusOr<vio::PipelineOptions> options = vio::io::LoadPipelineOptions(FLAGS_config);
@@ -338,6 +437,13 @@ Status Run() {
     StatusOr<vio::EstimatorKind> kind = vio::EstimatorKindFromString(FLAGS_backend);
     if (!kind.ok()) return Status::Error("--backend: " + kind.status().message());
     options->estimator = *kind;
+  }
+  if (FLAGS_frontend_prediction_lag >= 0) options->staging.frontend_prediction_lag = FLAGS_frontend_prediction_lag;
+  if (FLAGS_pipeline_threads == 2 && options->staging.frontend_prediction_lag != 1) {
+    if (FLAGS_frontend_prediction_lag == 0)
+      return Status::Error("--pipeline_threads 2 needs frontend_prediction_lag 1");
+    LOG(INFO) << "--pipeline_threads 2: staging.frontend_prediction_lag 1";
+    options->staging.frontend_prediction_lag = 1;
   }
   StatusOr<std::vector<int>> cameras = ParseCameraList(FLAGS_cameras);
   if (!cameras.ok()) return Status::Error("--cameras: " + cameras.status().message());
@@ -361,8 +467,21 @@ Status Run() {
   vio::PipelineSensors sensors;
   sensors.cameras = dataset->calibration().cameras;
   sensors.imu_noise = dataset->calibration().imu.noise;
-  StatusOr<vio::VioPipeline> pipeline = vio::VioPipeline::Create(*options, sensors);
-  if (!pipeline.ok()) return pipeline.status();
+  std::optional<vio::VioPipeline> pipeline;
+  std::unique_ptr<vio::Runtime> runtime;
+  if (FLAGS_pipeline_threads == 1) {
+    StatusOr<vio::VioPipeline> created = vio::VioPipeline::Create(*options, sensors);
+    if (!created.ok()) return created.status();
+    pipeline.emplace(std::move(created).value());
+  } else {
+    vio::RuntimeOptions runtime_options;
+    runtime_options.pipeline_threads = 2;
+    runtime_options.max_queued_images = FLAGS_max_queued_images;
+    runtime_options.max_queued_imu = 100000;  // the replay waits for room; a full queue only slows it
+    StatusOr<std::unique_ptr<vio::Runtime>> created = vio::Runtime::Create(*options, sensors, runtime_options);
+    if (!created.ok()) return created.status();
+    runtime = std::move(created).value();
+  }
 
   std::error_code ec;
   fs::create_directories(FLAGS_out, ec);
@@ -378,11 +497,26 @@ Status Run() {
 
   const Clock::time_point start = Clock::now();
   RunRecorder recorder(origin_ns, start, FLAGS_progress_every_s);
-  PipelineConsumer consumer(&*pipeline, &recorder);
-  const StatusOr<vio::io::PlaybackStats> played = player->Play(&consumer);
-  if (!played.ok()) return played.status();
-  pipeline->Flush();
-  consumer.AfterMeasurement();
+  LatencyMeter latency;
+  StatusOr<vio::io::PlaybackStats> played = Status::Error("not played");
+  vio::PipelineStats stats;
+  if (pipeline) {
+    PipelineConsumer consumer(&*pipeline, &recorder, &latency);
+    played = player->Play(&consumer);
+    if (!played.ok()) return played.status();
+    pipeline->Flush();
+    consumer.AfterMeasurement();
+    stats = pipeline->stats();
+  } else {
+    RuntimeConsumer consumer(&recorder, &latency);
+    if (Status s = consumer.Attach(runtime.get(), FLAGS_max_queued_images); !s.ok()) return s;
+    if (Status s = runtime->Start(); !s.ok()) return s;
+    played = player->Play(&consumer);
+    runtime->Stop();
+    if (!played.ok()) return played.status();
+    consumer.AfterMeasurement();
+    stats = runtime->pipeline_stats();
+  }
   const double wall_s = vio::run::WallSecondsSince(start);
 
   // Files.
@@ -391,7 +525,6 @@ Status Run() {
   const fs::path out_dir(FLAGS_out);
 
   // Summary.
-  const vio::PipelineStats& stats = pipeline->stats();
   const double data_s = recorder.first_t() ? recorder.last_t() - *recorder.first_t() : 0.0;
   int frames_tracked = 0;
   for (const FrameRow& r : recorder.rows()) frames_tracked += r.output.stage == vio::PipelineStage::kTracking ? 1 : 0;
@@ -415,7 +548,13 @@ Status Run() {
       .Set("prefetch_images", FLAGS_prefetch_images)
       .Set("image_read_ms_mean", played->images_read > 0 ? 1e3 * played->image_read_s / played->images_read : NAN)
       .Set("pipeline_s", pipeline_s)
-      .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN);
+      .Set("x_real_time_pipeline", pipeline_s > 0.0 ? data_s / pipeline_s : NAN)
+      .Set("pipeline_threads", FLAGS_pipeline_threads)
+      .Set("frontend_prediction_lag", options->staging.frontend_prediction_lag)
+      .Set("frames_per_s", wall_s > 0.0 ? static_cast<double>(recorder.rows().size()) / wall_s : NAN)
+      .Set("image_to_pose_ms_median", vio::Percentile(latency.ms(), 0.5))
+      .Set("image_to_pose_ms_p99", vio::Percentile(latency.ms(), 0.99))
+      .Set("image_to_pose_frames", static_cast<int>(latency.ms().size()));
 
   std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
   for (const vio::run::MinuteStats& m : recorder.minutes()) {

@@ -36,17 +36,6 @@ std::string SecondsText(double t) {
   return buffer;
 }
 
-/// Marks a frame of `camera` (of `num_cameras`) as such: the frame's and every feature's camera
-/// index, and ids made unique across cameras (id * num_cameras + camera: increasing within a
-/// camera as the tracker's, unchanged with one camera).
-void TagCamera(int camera, int num_cameras, TrackedFrame* frame) {
-  frame->camera = camera;
-  for (FeatureObservation& f : frame->features) {
-    f.camera = camera;
-    f.id = f.id * num_cameras + camera;
-  }
-}
-
 /// The initializer's state of its newest keyframe, in the estimator's output form.
 EstimatorFrameOutput FromInitEstimate(const InitEstimate& estimate) {
   const KeyframeState& newest = estimate.keyframes.back();
@@ -127,6 +116,9 @@ struct VioPipeline::Impl {
     double t = 0.0;
     cv::Mat image;
     std::optional<TrackedFrame> tracked;
+    /// Staging (frontend_prediction_lag 1): the frame's ordinal at the FrontendStage, which holds
+    /// its image or tracked frame instead.
+    std::optional<int64_t> ordinal;
   };
 
   Impl(const PipelineOptions& options_in, const PipelineSensors& sensors_in, std::vector<FeatureTracker> trackers_in,
@@ -140,6 +132,7 @@ struct VioPipeline::Impl {
         last_tracked_t(sensors.cameras.size()),
         last_heard_imu_t(sensors.cameras.size()) {
     stats.cameras.resize(sensors.cameras.size());
+    recent_bases.push_back(CurrentBasis());
   }
 
   int num_cameras() const { return static_cast<int>(sensors.cameras.size()); }
@@ -151,6 +144,14 @@ struct VioPipeline::Impl {
   /// The backend step: a tracked frame to the initializer or the estimator.
   void BackendStep(const TrackedFrame& frame, PipelineFrameOutput* out);
   std::optional<Eigen::Quaterniond> PredictRotation(int camera, double t_cam) const;
+  /// What the frontend's prior reads from the state now (PredictionBasis).
+  PredictionBasis CurrentBasis() const;
+  bool staged() const { return options.staging.frontend_prediction_lag > 0; }
+  /// Staging: the IMU time the queue's front waits for besides RequiredImuTime: its exposure under
+  /// its basis's td, and every earlier frame's (the stage tracks them in order).
+  double StagedImuTime(const Pending& front) const;
+  /// Staging: a frame left the queue (its exposure time `needed_imu_t`, or unset): the next basis.
+  void FrameLeft(std::optional<double> needed_imu_t);
   /// Camera `camera`'s newest extrinsic and td: the last estimate's, else the sensors' guess.
   CameraEstimate CurrentCalibration(int camera) const;
   void Initialize(const TrackedFrame& frame, PipelineFrameOutput* out);
@@ -210,6 +211,16 @@ struct VioPipeline::Impl {
   /// IMU gaps seen while tracking, not yet taken by the estimator: [begin, end] IMU times.
   std::deque<std::pair<double, double>> open_gaps;
 
+  // Staging (frontend_prediction_lag 1): the frontend step in the pipeline's own stage, or at the link.
+  std::optional<FrontendStage> own_stage;
+  FrontendLink* link = nullptr;
+  /// Frames accepted (the next ordinal).
+  int64_t frames_accepted = 0;
+  /// The bases published after max(0, left - lag) ... left frames left the queue: the front's first.
+  std::deque<PredictionBasis> recent_bases;
+  /// The latest exposure (IMU time) a frame that left the queue waited for.
+  double staged_floor_t = -std::numeric_limits<double>::infinity();
+
   /// The last good state before a failure, carried forward with the IMU (RecoveryOptions).
   struct Carried {
     double failed_t_imu = 0.0;  ///< IMU time of the last good state
@@ -246,15 +257,12 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
     return Status::Error("the estimator reads " + std::to_string(estimator->max_cameras()) +
                          " camera(s); sensors.cameras holds " + std::to_string(sensors.cameras.size()));
   }
-  std::vector<FeatureTracker> trackers;
-  for (size_t i = 0; i < sensors.cameras.size(); ++i) {
-    StatusOr<std::unique_ptr<CameraModel>> camera = sensors.cameras[i].MakeModel();
-    if (!camera.ok()) return camera.status();
-    StatusOr<FeatureTracker> tracker = FeatureTracker::Create(options.frontend, **camera);
-    if (!tracker.ok())
-      return Status::Error("sensors.cameras[" + std::to_string(i) + "]: " + tracker.status().message());
-    trackers.push_back(std::move(tracker).value());
+  if (options.staging.frontend_prediction_lag > 0 && sensors.cameras.size() != 1) {
+    return Status::Error("staging.frontend_prediction_lag " + std::to_string(options.staging.frontend_prediction_lag) +
+                         " takes one camera; sensors.cameras holds " + std::to_string(sensors.cameras.size()));
   }
+  StatusOr<std::vector<FeatureTracker>> trackers = MakeTrackers(options.frontend, sensors);
+  if (!trackers.ok()) return trackers.status();
 
   InitializerSensors init_sensors;
   init_sensors.cameras = {sensors.camera0()};  // the initializer is monocular: camera 0
@@ -262,8 +270,15 @@ StatusOr<VioPipeline> VioPipeline::Create(const PipelineOptions& options, const 
   StatusOr<Initializer> initializer = Initializer::Create(options.initializer, init_sensors);
   if (!initializer.ok()) return initializer.status();
 
-  return VioPipeline(std::make_unique<Impl>(options, sensors, std::move(trackers), std::move(initializer).value(),
-                                            std::move(estimator)));
+  auto impl = std::make_unique<Impl>(options, sensors, std::move(trackers).value(), std::move(initializer).value(),
+                                     std::move(estimator));
+  if (impl->staged()) {
+    StatusOr<FrontendStage> stage = FrontendStage::Create(options, sensors);
+    if (!stage.ok()) return stage.status();
+    impl->own_stage = std::move(stage).value();
+    impl->own_stage->PublishBasis(impl->recent_bases.front());
+  }
+  return VioPipeline(std::move(impl));
 }
 
 VioPipeline::VioPipeline(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -286,6 +301,11 @@ Status VioPipeline::AddImu(const ImuSample& sample) {
     ++p.stats.imu_rejected;
     return added;
   }
+  if (p.own_stage) {
+    // The stage refuses exactly what the buffer refused: this sample passes there too.
+    const Status staged = p.own_stage->AddImu(sample);
+    CHECK(staged.ok()) << staged.message();
+  }
   p.NoteSilentCameras(sample.t);
   if (p.tracking) p.estimator->Propagate(p.imu);
   p.TrimImu();
@@ -296,6 +316,7 @@ Status VioPipeline::AddImu(const ImuSample& sample) {
 Status VioPipeline::AddImage(double t_cam, const cv::Mat& image) { return AddImage(0, t_cam, image); }
 
 Status VioPipeline::AddImage(int camera, double t_cam, const cv::Mat& image) {
+  if (impl_->link != nullptr) return Status::Error("pipeline: the frontend is external (AddExternalFrame)");
   Impl::Pending pending;
   pending.camera = camera;
   pending.t = t_cam;
@@ -304,6 +325,7 @@ Status VioPipeline::AddImage(int camera, double t_cam, const cv::Mat& image) {
 }
 
 Status VioPipeline::AddTrackedFrame(const TrackedFrame& frame) {
+  if (impl_->link != nullptr) return Status::Error("pipeline: the frontend is external (AddExternalFrame)");
   Impl::Pending pending;
   pending.camera = frame.camera;
   pending.t = frame.t;
@@ -332,7 +354,31 @@ std::optional<Eigen::Quaterniond> VioPipeline::RotationPrior(int camera, double 
   return impl_->PredictRotation(camera, t_cam);
 }
 
-void VioPipeline::Flush() { impl_->ProcessReady(true); }
+void VioPipeline::Flush() {
+  if (impl_->own_stage) impl_->own_stage->Close();
+  impl_->ProcessReady(true);
+}
+
+Status VioPipeline::SetExternalFrontend(FrontendLink* link) {
+  Impl& p = *impl_;
+  if (!p.staged()) return Status::Error("pipeline: an external frontend needs staging.frontend_prediction_lag 1");
+  if (link == nullptr) return Status::Error("pipeline: no frontend link");
+  if (p.link != nullptr || p.stats.frames_received > 0 || !p.imu.empty() || p.stats.imu_rejected > 0) {
+    return Status::Error("pipeline: SetExternalFrontend() only once, before any measurement");
+  }
+  p.own_stage.reset();
+  p.link = link;
+  p.link->PublishBasis(p.recent_bases.front());
+  return Status::Ok();
+}
+
+Status VioPipeline::AddExternalFrame(int camera, double t_cam) {
+  if (impl_->link == nullptr) return Status::Error("pipeline: no external frontend (SetExternalFrontend)");
+  Impl::Pending pending;
+  pending.camera = camera;
+  pending.t = t_cam;
+  return impl_->Enqueue(std::move(pending));
+}
 
 std::vector<PipelineFrameOutput> VioPipeline::TakeOutputs() {
   std::vector<PipelineFrameOutput> out;
@@ -372,6 +418,17 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
                          SecondsText(last_processed->first) + " s) was processed");
   }
   last_t = pending.t;
+  if (staged()) {
+    // The stage takes the frame (the external one took it already, with the same ordinal).
+    if (own_stage) {
+      const int64_t ordinal = pending.tracked ? own_stage->AddTrackedFrame(*pending.tracked)
+                                              : own_stage->AddImage(pending.camera, pending.t, pending.image);
+      CHECK_EQ(ordinal, frames_accepted);
+    }
+    pending.ordinal = frames_accepted++;
+    pending.image = cv::Mat();
+    pending.tracked.reset();
+  }
   ++stats.frames_received;
   ++stats.cameras[pending.camera].frames_received;
   NoteCameraHeard(pending.camera, pending.t);
@@ -386,7 +443,16 @@ Status VioPipeline::Impl::Enqueue(Pending pending) {
     CopyInitState(&out);
     Reject("frame waited for IMU beyond the queue bound (" + std::to_string(kMaxQueuedFrames) + " frames)", &out);
     outputs.push_back(std::move(out));
-    queue.pop_front();
+    if (queue.front().ordinal) {
+      // Tracked all the same (the stage may have done it already); the result is not taken.
+      if (own_stage) own_stage->Discard(*queue.front().ordinal);
+      if (link != nullptr) link->Discard(*queue.front().ordinal);
+      const double needed_t = StagedImuTime(queue.front());
+      queue.pop_front();
+      FrameLeft(needed_t);
+    } else {
+      queue.pop_front();
+    }
   }
   ProcessReady(false);
   return Status::Ok();
@@ -402,13 +468,32 @@ double VioPipeline::Impl::RequiredImuTime(int camera, double t_cam) const {
 
 void VioPipeline::Impl::ProcessReady(bool flush) {
   while (!queue.empty()) {
+    if (own_stage) own_stage->RunReady();
     const Pending& front = queue.front();
-    if (!flush && (imu.empty() || imu.back().t < RequiredImuTime(front.camera, front.t))) return;
+    double needed_t = RequiredImuTime(front.camera, front.t);
+    if (front.ordinal) needed_t = std::max(needed_t, StagedImuTime(front));
+    if (!flush && (imu.empty() || imu.back().t < needed_t)) return;
     Pending pending = std::move(queue.front());
     queue.pop_front();
     last_processed = std::make_pair(pending.t, pending.camera);
+    const bool left_staged = pending.ordinal.has_value();
+    const double staged_t = left_staged ? StagedImuTime(pending) : 0.0;
     Process(std::move(pending));
+    if (left_staged) FrameLeft(staged_t);
   }
+}
+
+double VioPipeline::Impl::StagedImuTime(const Pending& front) const {
+  const std::optional<double> exposure = PriorImuTime(options.frontend, recent_bases.front(), front.camera, front.t);
+  return exposure ? std::max(staged_floor_t, *exposure) : staged_floor_t;
+}
+
+void VioPipeline::Impl::FrameLeft(std::optional<double> needed_imu_t) {
+  if (needed_imu_t) staged_floor_t = std::max(staged_floor_t, *needed_imu_t);
+  recent_bases.push_back(CurrentBasis());
+  while (static_cast<int>(recent_bases.size()) > options.staging.frontend_prediction_lag + 1) recent_bases.pop_front();
+  if (own_stage) own_stage->PublishBasis(recent_bases.back());
+  if (link != nullptr) link->PublishBasis(recent_bases.back());
 }
 
 void VioPipeline::Impl::Process(Pending pending) {
@@ -418,7 +503,27 @@ void VioPipeline::Impl::Process(Pending pending) {
   out.camera = pending.camera;
   out.t_cam = pending.t;
   TrackedFrame frame;
-  if (pending.tracked) {
+  if (pending.ordinal) {
+    FrontendResult result;
+    if (own_stage) {
+      std::optional<FrontendResult> taken = own_stage->TakeResult(*pending.ordinal);
+      CHECK(taken.has_value()) << "the stage has not tracked frame " << *pending.ordinal;
+      result = std::move(*taken);
+    } else {
+      result = link->Take(*pending.ordinal);
+    }
+    out.times.frontend_ms = result.frontend_ms;
+    out.times.frontend_cpu_ms = result.frontend_cpu_ms;
+    if (!result.frame) {
+      CopyInitState(&out);
+      Reject("frontend: " + result.status.message(), &out);
+      out.times.total_ms = MsSince(start) + out.times.frontend_ms;
+      out.times.total_cpu_ms = ThreadCpuMs() - cpu_start + out.times.frontend_cpu_ms;
+      outputs.push_back(std::move(out));
+      return;
+    }
+    frame = std::move(*result.frame);
+  } else if (pending.tracked) {
     frame = std::move(*pending.tracked);
   } else {
     const Clock::time_point frontend_start = Clock::now();
@@ -441,6 +546,10 @@ void VioPipeline::Impl::Process(Pending pending) {
   BackendStep(frame, &out);
   out.times.total_ms = MsSince(start);
   out.times.total_cpu_ms = ThreadCpuMs() - cpu_start;
+  if (pending.ordinal) {
+    out.times.total_ms += out.times.frontend_ms;
+    out.times.total_cpu_ms += out.times.frontend_cpu_ms;
+  }
   outputs.push_back(std::move(out));
 }
 
@@ -473,24 +582,23 @@ CameraEstimate VioPipeline::Impl::CurrentCalibration(int camera) const {
   return guess;
 }
 
+PredictionBasis VioPipeline::Impl::CurrentBasis() const {
+  PredictionBasis basis;
+  for (int camera = 0; camera < num_cameras(); ++camera) basis.cameras.push_back(CurrentCalibration(camera));
+  if (last_estimate) {
+    basis.bg = last_estimate->bg;
+  } else if (options.initializer.extrinsic_mode == ExtrinsicMode::kUnknown) {
+    basis.rotation_known = false;  // No camera-IMU rotation to map the gyro into the camera yet.
+  } else if (initializer.result().static_prior) {
+    basis.bg = initializer.result().static_prior->bg;
+  }
+  return basis;
+}
+
 std::optional<Eigen::Quaterniond> VioPipeline::Impl::PredictRotation(int camera, double t_cam) const {
   const std::optional<double>& last_t = last_tracked_t[camera];
   if (!options.frontend.use_rotation_prediction || !last_t) return std::nullopt;
-  const CameraEstimate calibration = CurrentCalibration(camera);
-  Eigen::Vector3d bg = Eigen::Vector3d::Zero();
-  if (last_estimate) {
-    bg = last_estimate->bg;
-  } else if (options.initializer.extrinsic_mode == ExtrinsicMode::kUnknown) {
-    return std::nullopt;  // No camera-IMU rotation to map the gyro into the camera yet.
-  } else if (initializer.result().static_prior) {
-    bg = initializer.result().static_prior->bg;
-  }
-  const double td = calibration.td;
-  const std::optional<Eigen::Quaterniond> q_bprev_bcurr =
-      imu.IntegrateRotation(CameraToImuTime(*last_t, td), CameraToImuTime(t_cam, td), bg);
-  if (!q_bprev_bcurr) return std::nullopt;
-  const Eigen::Quaterniond& q_b_c = calibration.T_b_c.q();
-  return q_b_c.conjugate() * *q_bprev_bcurr * q_b_c;
+  return PredictRotationFrom(imu, CurrentBasis(), camera, *last_t, t_cam);
 }
 
 void VioPipeline::Impl::Initialize(const TrackedFrame& frame, PipelineFrameOutput* out) {

@@ -68,6 +68,13 @@ Status RecoveryOptions::Validate() const {
   return Status::Ok();
 }
 
+Status StagingOptions::Validate() const {
+  if (frontend_prediction_lag != 0 && frontend_prediction_lag != 1) {
+    return Status::Error("frontend_prediction_lag: must be 0 or 1");
+  }
+  return Status::Ok();
+}
+
 Status PipelineOptions::Validate() const {
   if (Status s = frontend.Validate(); !s.ok()) return Status::Error("frontend: " + s.message());
   if (Status s = initializer.Validate(); !s.ok()) return Status::Error("initializer: " + s.message());
@@ -76,6 +83,7 @@ Status PipelineOptions::Validate() const {
   if (Status s = imu_noise_scale.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
   if (Status s = imu_range.Validate(); !s.ok()) return Status::Error("imu: " + s.message());
   if (Status s = recovery.Validate(); !s.ok()) return Status::Error("recovery: " + s.message());
+  if (Status s = staging.Validate(); !s.ok()) return Status::Error("staging: " + s.message());
   return Status::Ok();
 }
 

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -86,6 +87,7 @@ Status RuntimeOptions::Validate() const {
   if (max_queued_images < 1) return Status::Error("runtime.max_queued_images must be >= 1");
   if (max_queued_imu < 1) return Status::Error("runtime.max_queued_imu must be >= 1");
   if (latency_window < 1) return Status::Error("runtime.latency_window must be >= 1");
+  if (pipeline_threads != 1 && pipeline_threads != 2) return Status::Error("runtime.pipeline_threads must be 1 or 2");
   return Status::Ok();
 }
 
@@ -100,11 +102,24 @@ std::string ToString(RuntimeStage stage) {
 }
 
 struct Runtime::Impl {
-  Impl(VioPipeline pipeline_in, const RuntimeOptions& options_in)
+  /// The pipeline's side of the frontend thread (two threads): called on the worker.
+  struct Link : FrontendLink {
+    explicit Link(Impl* impl_in) : impl(impl_in) {}
+    void PublishBasis(const PredictionBasis& basis) override;
+    FrontendResult Take(int64_t ordinal) override;
+    void Discard(int64_t ordinal) override;
+    Impl* impl;
+  };
+
+  Impl(VioPipeline pipeline_in, const RuntimeOptions& options_in, std::optional<FrontendStage> stage_in)
       : options(options_in),
         pipeline(std::move(pipeline_in)),
         image_latency(options_in.latency_window),
-        imu_latency(options_in.latency_window) {}
+        imu_latency(options_in.latency_window),
+        frontend_stage(std::move(stage_in)),
+        link(this) {}
+
+  bool two_threads() const { return frontend_stage.has_value(); }
 
   Status Push(QueuedFrame frame);
   /// The worker: measurements in push order until stopped and drained, then the flush.
@@ -115,6 +130,10 @@ struct Runtime::Impl {
   bool NewerFrameOfCameraWaits(int camera) const;
   void ProcessImu(const QueuedImu& item);
   void ProcessFrame(QueuedFrame item);
+  /// Two threads, under queue_mutex: hands an accepted frame to the stage (the worker gets a placeholder).
+  void PushToStage(QueuedFrame* frame);
+  /// The frontend thread: the stage's frames in order until closed and done.
+  void RunFrontend();
   /// Hands the pipeline's new outputs to the callbacks and updates the health.
   void Deliver();
   /// Applies one output to the health; true when the stage or the failure changed.
@@ -159,15 +178,101 @@ struct Runtime::Impl {
 
   std::thread worker;
   std::once_flag stop_once;
+
+  // Two threads: the stage and what guards it (taken after queue_mutex, never before).
+  mutable std::mutex frontend_mutex;
+  std::condition_variable frontend_cv;
+  std::optional<FrontendStage> frontend_stage;
+  bool frontend_closed = false;
+  Link link;
+  std::thread frontend_worker;
+  std::atomic<int64_t> frontend_dropped_realtime{0};
+  std::atomic<double> frontend_cpu_s{0.0};
 };
+
+void Runtime::Impl::Link::PublishBasis(const PredictionBasis& basis) {
+  {
+    std::lock_guard<std::mutex> lock(impl->frontend_mutex);
+    impl->frontend_stage->PublishBasis(basis);
+  }
+  impl->frontend_cv.notify_all();
+}
+
+FrontendResult Runtime::Impl::Link::Take(int64_t ordinal) {
+  std::unique_lock<std::mutex> lock(impl->frontend_mutex);
+  std::optional<FrontendResult> result;
+  impl->frontend_cv.wait(lock, [&] {
+    result = impl->frontend_stage->TakeResult(ordinal);
+    return result.has_value() || ordinal >= impl->frontend_stage->frames_added();
+  });
+  if (result) return std::move(*result);
+  // Unreachable while the stage accepts what the pipeline accepts (the same checks).
+  FrontendResult missing;
+  missing.status = Status::Error("the frontend stage never took this frame");
+  return missing;
+}
+
+void Runtime::Impl::Link::Discard(int64_t ordinal) {
+  std::lock_guard<std::mutex> lock(impl->frontend_mutex);
+  impl->frontend_stage->Discard(ordinal);
+}
+
+void Runtime::Impl::PushToStage(QueuedFrame* frame) {
+  {
+    std::lock_guard<std::mutex> lock(frontend_mutex);
+    // The pipeline refuses what the stage does not accept; its placeholder goes on all the same.
+    if (frontend_stage->Accepts(frame->camera, frame->t)) {
+      if (frame->tracked) {
+        frontend_stage->AddTrackedFrame(*frame->tracked);
+      } else {
+        frontend_stage->AddImage(frame->camera, frame->t, frame->image);
+      }
+      // Images waiting for the frontend beyond the bound: the oldest goes (its output: rejected).
+      while (frontend_stage->untracked_images() > options.max_queued_images && frontend_stage->NewerImageWaits()) {
+        frontend_stage->SkipOldest("dropped: the frontend's image queue was full");
+        ++images_dropped_queue_full;
+      }
+    }
+  }
+  frontend_cv.notify_all();
+  frame->image = cv::Mat();
+  frame->tracked.reset();
+}
+
+void Runtime::Impl::RunFrontend() {
+  const double cpu_start_s = ThreadCpuSeconds();
+  std::unique_lock<std::mutex> lock(frontend_mutex);
+  for (;;) {
+    const auto skip = [&] { return options.realtime && !frontend_closed && frontend_stage->NewerImageWaits(); };
+    frontend_cv.wait(
+        lock, [&] { return frontend_stage->Ready() || skip() || (frontend_closed && frontend_stage->waiting() == 0); });
+    if (skip()) {
+      // Real time: a newer image of the camera waits, so this one would only add latency.
+      frontend_stage->SkipOldest("skipped: a newer image waits (real-time mode)");
+      ++frontend_dropped_realtime;
+      frontend_cv.notify_all();
+      continue;
+    }
+    if (!frontend_stage->Ready()) break;  // closed, every frame taken
+    const FrontendStage::Job job = frontend_stage->Prepare();
+    lock.unlock();
+    FrontendResult result = frontend_stage->Track(job);  // the trackers only: outside the lock
+    frontend_cpu_s = ThreadCpuSeconds() - cpu_start_s;
+    lock.lock();
+    frontend_stage->Finish(job, std::move(result));
+    frontend_cv.notify_all();
+  }
+}
 
 Status Runtime::Impl::Push(QueuedFrame frame) {
   std::lock_guard<std::mutex> lock(queue_mutex);
   if (stop_requested) return Status::Error("runtime: stopped; frame refused", StatusCode::kUnavailable);
   frame.seq = next_seq++;
+  if (two_threads()) PushToStage(&frame);
   frame_queue.push_back(std::move(frame));
   ++images_pushed;
-  if (static_cast<int>(frame_queue.size()) > options.max_queued_images) {
+  // With two threads the placeholders stay (the stage bounds the images): the ordinals must match.
+  if (!two_threads() && static_cast<int>(frame_queue.size()) > options.max_queued_images) {
     frame_queue.pop_front();
     ++images_dropped_queue_full;
   }
@@ -196,7 +301,7 @@ bool Runtime::Impl::Next(std::optional<QueuedImu>* imu, std::optional<QueuedFram
     frame_queue.pop_front();
     // Real time: a newer frame of the same camera waits, so this one would only add latency. Not
     // while stopping, where everything accepted is processed.
-    if (options.realtime && !stop_requested && NewerFrameOfCameraWaits(next.camera)) {
+    if (options.realtime && !two_threads() && !stop_requested && NewerFrameOfCameraWaits(next.camera)) {
       lock.unlock();
       {
         std::lock_guard<std::mutex> state_lock(state_mutex);
@@ -249,8 +354,9 @@ void Runtime::Impl::ProcessImu(const QueuedImu& item) {
 }
 
 void Runtime::Impl::ProcessFrame(QueuedFrame item) {
-  const Status status =
-      item.tracked ? pipeline.AddTrackedFrame(*item.tracked) : pipeline.AddImage(item.camera, item.t, item.image);
+  const Status status = two_threads()  ? pipeline.AddExternalFrame(item.camera, item.t)
+                        : item.tracked ? pipeline.AddTrackedFrame(*item.tracked)
+                                       : pipeline.AddImage(item.camera, item.t, item.image);
   if (status.ok()) {
     frame_arrivals.emplace_back(item.t, item.arrival);
   } else {
@@ -300,7 +406,7 @@ bool Runtime::Impl::UpdateHealth(const PipelineFrameOutput& o, Clock::time_point
 
 void Runtime::Impl::Deliver() {
   std::vector<PipelineFrameOutput> outputs = pipeline.TakeOutputs();
-  const double cpu_s = ThreadCpuSeconds() - worker_cpu_start_s;
+  const double cpu_s = ThreadCpuSeconds() - worker_cpu_start_s + frontend_cpu_s;
   {
     std::lock_guard<std::mutex> lock(state_mutex);
     pipeline_stats = pipeline.stats();
@@ -332,6 +438,7 @@ RuntimeHealth Runtime::Impl::Health() const {
     h.last_failure = last_failure;
     h.pose_covariance = pose_covariance;
     h.counters = worker_counters;
+    h.counters.images_dropped_realtime += frontend_dropped_realtime;
     h.image_to_pose = image_latency.Summary();
     h.imu_to_propagated = imu_latency.Summary();
     h.worker_cpu_s = worker_cpu_s;
@@ -349,9 +456,23 @@ RuntimeHealth Runtime::Impl::Health() const {
 StatusOr<std::unique_ptr<Runtime>> Runtime::Create(const PipelineOptions& pipeline_options,
                                                    const PipelineSensors& sensors, const RuntimeOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
+  if (options.pipeline_threads == 2 && pipeline_options.staging.frontend_prediction_lag != 1) {
+    return Status::Error("runtime.pipeline_threads 2 needs staging.frontend_prediction_lag 1 (it is " +
+                         std::to_string(pipeline_options.staging.frontend_prediction_lag) + ")");
+  }
   StatusOr<VioPipeline> pipeline = VioPipeline::Create(pipeline_options, sensors);
   if (!pipeline.ok()) return pipeline.status();
-  return std::unique_ptr<Runtime>(new Runtime(std::make_unique<Impl>(std::move(pipeline).value(), options)));
+  std::optional<FrontendStage> stage;
+  if (options.pipeline_threads == 2) {
+    StatusOr<FrontendStage> created = FrontendStage::Create(pipeline_options, sensors);
+    if (!created.ok()) return created.status();
+    stage = std::move(created).value();
+  }
+  auto impl = std::make_unique<Impl>(std::move(pipeline).value(), options, std::move(stage));
+  if (impl->two_threads()) {
+    if (Status s = impl->pipeline.SetExternalFrontend(&impl->link); !s.ok()) return s;
+  }
+  return std::unique_ptr<Runtime>(new Runtime(std::move(impl)));
 }
 
 Runtime::Runtime(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -372,6 +493,7 @@ Status Runtime::Start() {
   if (impl_->started) return Status::Error("runtime: already started", StatusCode::kUnavailable);
   if (impl_->stop_requested) return Status::Error("runtime: stopped; create a new one", StatusCode::kUnavailable);
   impl_->started = true;
+  if (impl_->two_threads()) impl_->frontend_worker = std::thread([impl = impl_.get()] { impl->RunFrontend(); });
   impl_->worker = std::thread([impl = impl_.get()] { impl->Run(); });
   return Status::Ok();
 }
@@ -384,12 +506,23 @@ void Runtime::Stop() {
       impl_->stop_requested = true;
       started = impl_->started;
     }
+    if (impl_->two_threads()) {
+      // Every accepted frame and sample is in the stage: its frames no longer wait for IMU.
+      {
+        std::lock_guard<std::mutex> lock(impl_->frontend_mutex);
+        impl_->frontend_closed = true;
+        impl_->frontend_stage->Close();
+      }
+      impl_->frontend_cv.notify_all();
+      if (!started) impl_->frontend_worker = std::thread([impl = impl_.get()] { impl->RunFrontend(); });
+    }
     impl_->queue_cv.notify_all();
     if (started) {
       impl_->worker.join();
     } else {
       impl_->Run();  // nothing else touches the pipeline: drain on this thread
     }
+    if (impl_->frontend_worker.joinable()) impl_->frontend_worker.join();
   });
 }
 
@@ -406,6 +539,13 @@ Status Runtime::PushImu(const ImuSample& sample) {
   }
   p.imu_queue.push_back({p.next_seq++, arrival, sample});
   ++p.imu_pushed;
+  if (p.two_threads()) {
+    {
+      std::lock_guard<std::mutex> stage_lock(p.frontend_mutex);
+      (void)p.frontend_stage->AddImu(sample);  // refused there exactly when the pipeline refuses it
+    }
+    p.frontend_cv.notify_all();
+  }
   p.queue_cv.notify_one();
   return Status::Ok();
 }
@@ -422,6 +562,14 @@ Status Runtime::PushImage(int camera, double t_cam, const cv::Mat& image) {
 }
 
 Status Runtime::PushTrackedFrame(const TrackedFrame& frame) {
+  if (impl_->two_threads()) {
+    for (const FeatureObservation& f : frame.features) {
+      if (f.camera != frame.camera) {
+        return Status::Error("runtime: feature " + std::to_string(f.id) + " names camera " + std::to_string(f.camera) +
+                             ", its frame camera " + std::to_string(frame.camera));
+      }
+    }
+  }
   QueuedFrame queued;
   queued.arrival = Clock::now();
   queued.camera = frame.camera;
@@ -433,6 +581,10 @@ Status Runtime::PushTrackedFrame(const TrackedFrame& frame) {
 RuntimeHealth Runtime::health() const { return impl_->Health(); }
 
 int Runtime::queued_images() const {
+  if (impl_->two_threads()) {
+    std::lock_guard<std::mutex> lock(impl_->frontend_mutex);
+    return impl_->frontend_stage->untracked_images();
+  }
   std::lock_guard<std::mutex> lock(impl_->queue_mutex);
   return static_cast<int>(impl_->frame_queue.size());
 }

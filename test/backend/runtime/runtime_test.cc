@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "delivered.h"
 #include "vio/backend/runtime.h"
 #include "vio/sim/simulator.h"
 #include "vio/sim/tracked_frames.h"
@@ -44,12 +45,6 @@ RuntimeOptions Unbounded() {
 struct Measurement {
   std::optional<ImuSample> imu;
   std::optional<TrackedFrame> frame;
-};
-
-/// What a run delivered.
-struct Delivered {
-  std::vector<PipelineFrameOutput> frames;
-  std::vector<PropagatedState> propagated;
 };
 
 class RuntimeTest : public ::testing::Test {
@@ -150,30 +145,6 @@ class RuntimeTest : public ::testing::Test {
 sim::SimulatedSequence* RuntimeTest::sequence_ = nullptr;
 std::vector<Measurement>* RuntimeTest::measurements_ = nullptr;
 Delivered* RuntimeTest::reference_ = nullptr;
-
-/// Equal bits, frame by frame and state by state.
-void ExpectIdentical(const Delivered& expected, const Delivered& actual) {
-  ASSERT_EQ(actual.frames.size(), expected.frames.size());
-  for (size_t i = 0; i < expected.frames.size(); ++i) {
-    const PipelineFrameOutput& e = expected.frames[i];
-    const PipelineFrameOutput& a = actual.frames[i];
-    EXPECT_EQ(a.t_cam, e.t_cam) << i;
-    EXPECT_EQ(a.stage, e.stage) << i;
-    EXPECT_EQ(a.num_features, e.num_features) << i;
-    EXPECT_EQ(a.message, e.message) << i;
-    ASSERT_EQ(a.estimate.has_value(), e.estimate.has_value()) << i;
-    if (!e.estimate) continue;
-    EXPECT_EQ(a.estimate->T_w_b.p(), e.estimate->T_w_b.p()) << i;
-    EXPECT_EQ(a.estimate->T_w_b.q().coeffs(), e.estimate->T_w_b.q().coeffs()) << i;
-    EXPECT_EQ(a.estimate->camera0().td, e.estimate->camera0().td) << i;
-  }
-  ASSERT_EQ(actual.propagated.size(), expected.propagated.size());
-  for (size_t i = 0; i < expected.propagated.size(); ++i) {
-    EXPECT_EQ(actual.propagated[i].t_imu, expected.propagated[i].t_imu) << i;
-    EXPECT_EQ(actual.propagated[i].state.p_w_b, expected.propagated[i].state.p_w_b) << i;
-    EXPECT_EQ(actual.propagated[i].state.q_w_b.coeffs(), expected.propagated[i].state.q_w_b.coeffs()) << i;
-  }
-}
 
 int TrackedCount(const Delivered& d) {
   int n = 0;

@@ -18,6 +18,7 @@ constexpr const char* kBackend = "backend";
 constexpr const char* kMsckf = "msckf";
 constexpr const char* kImu = "imu";
 constexpr const char* kRecovery = "recovery";
+constexpr const char* kStaging = "staging";
 
 // One table drives reading and writing of the imu: section.
 template <typename Visitor>
@@ -37,6 +38,10 @@ void VisitFields(RecoveryOptions* o, Visitor&& visit) {
   visit("continue_world_frame", &o->continue_world_frame);
   visit("max_carry_s", &o->max_carry_s);
 }
+template <typename Visitor>
+void VisitFields(StagingOptions* o, Visitor&& visit) {
+  visit("frontend_prediction_lag", &o->frontend_prediction_lag);
+}
 
 /// The tables of this file, for options_table.h.
 constexpr auto kVisitFields = [](auto* o, auto&& visit) { VisitFields(o, visit); };
@@ -44,7 +49,8 @@ constexpr auto kVisitFields = [](auto* o, auto&& visit) { VisitFields(o, visit);
 }  // namespace
 
 Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
-  if (Status s = reader.CheckKnownKeys({kEstimator, kFrontend, kInitializer, kBackend, kMsckf, kImu, kRecovery});
+  if (Status s =
+          reader.CheckKnownKeys({kEstimator, kFrontend, kInitializer, kBackend, kMsckf, kImu, kRecovery, kStaging});
       !s.ok())
     return s;
   if (Status s = ReadEnum(reader, kEstimator, EstimatorKindFromString, &options->estimator); !s.ok()) return s;
@@ -56,7 +62,8 @@ Status ReadPipelineOptions(const YamlReader& reader, PipelineOptions* options) {
       !s.ok()) {
     return s;
   }
-  return ReadFieldTable(reader.Child(kRecovery), kVisitFields, &options->recovery);
+  if (Status s = ReadFieldTable(reader.Child(kRecovery), kVisitFields, &options->recovery); !s.ok()) return s;
+  return ReadFieldTable(reader.Child(kStaging), kVisitFields, &options->staging);
 }
 
 StatusOr<PipelineOptions> LoadPipelineOptions(const std::string& path) {
@@ -77,6 +84,7 @@ YAML::Node PipelineOptionsToYaml(const PipelineOptions& options) {
   node[kMsckf] = MsckfOptionsToYaml(options.msckf);
   node[kImu] = FieldTableToYaml(kVisitFields, options.imu_noise_scale, options.imu_range);
   node[kRecovery] = FieldTableToYaml(kVisitFields, options.recovery);
+  node[kStaging] = FieldTableToYaml(kVisitFields, options.staging);
   return node;
 }
 

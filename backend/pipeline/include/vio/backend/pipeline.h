@@ -41,6 +41,15 @@
 // carrying the state across, see vio/backend/options.h); the pipeline counts them (PipelineStats).
 // Samples are refused when non-finite, not after the previous one, or saturated (ImuRange).
 //
+// Staging (StagingOptions::frontend_prediction_lag 1, one camera; vio/backend/frontend_stage.h):
+// the frontend step of a frame reads the estimate left by the frame before the previous one, runs
+// in a FrontendStage (the pipeline's own, or another thread's through SetExternalFrontend) as soon
+// as that estimate and the IMU it needs are there, and a frame is processed only once the IMU also
+// reaches its exposure under that estimate's td (and every earlier frame's). After an estimator
+// failure at frame k, frame k + 1 keeps its frontend step, whose prior came from the estimate
+// before the failure (the last good state, which the recovery carries on as well): the prior only
+// seeds KLT, and either runner does the same.
+//
 // Every processed or dropped frame yields one PipelineFrameOutput, collected by TakeOutputs().
 // No threads, no I/O, no globals: the caller owns the loop (a driver thread or a dataset reader).
 
@@ -52,6 +61,7 @@
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
+#include "vio/backend/frontend_stage.h"
 #include "vio/backend/pipeline_options.h"
 #include "vio/core/calibration.h"
 #include "vio/core/estimator_interface.h"
@@ -92,7 +102,9 @@ std::string ToString(PipelineStage stage);
 /// Time spent on one frame (milliseconds): wall clock, and the processing thread's CPU time
 /// (vio/core/cpu_time.h), which other processes sharing the core do not inflate.
 struct PipelineTimes {
-  double frontend_ms = 0.0;       ///< FeatureTracker::Process (0 for AddTrackedFrame input).
+  /// FeatureTracker::Process (0 for AddTrackedFrame input). With frontend_prediction_lag 1 it
+  /// ran in the FrontendStage (perhaps on another thread); total_ms and total_cpu_ms include it.
+  double frontend_ms = 0.0;
   double initializer_ms = 0.0;    ///< Initializer::AddFrame, and the hand-over to the estimator.
   double estimator_ms = 0.0;      ///< Estimator::AddFrame (or Start at hand-over).
   double total_ms = 0.0;          ///< The whole frame, bookkeeping included.
@@ -153,6 +165,19 @@ struct PipelineStats {
   std::vector<CameraStats> cameras;  ///< Indexed as PipelineSensors::cameras.
 };
 
+/// Where the frontend step runs when not in the pipeline (SetExternalFrontend): vio::Runtime's
+/// frontend thread over its FrontendStage. Called on the pipeline's thread.
+class FrontendLink {
+ public:
+  virtual ~FrontendLink() = default;
+  /// FrontendStage::PublishBasis: the basis after one more frame left the queue.
+  virtual void PublishBasis(const PredictionBasis& basis) = 0;
+  /// The frontend result of the frame of `ordinal` (blocks until it is made).
+  virtual FrontendResult Take(int64_t ordinal) = 0;
+  /// FrontendStage::Discard.
+  virtual void Discard(int64_t ordinal) = 0;
+};
+
 class VioPipeline {
  public:
   /// Frames waiting for IMU beyond this count are dropped, oldest first (3.2 s at 20 Hz).
@@ -189,6 +214,15 @@ class VioPipeline {
   Status AddTrackedFrame(const TrackedFrame& frame);
   /// End of data: processes every queued frame with the IMU there is.
   void Flush();
+
+  /// frontend_prediction_lag 1 only, before any measurement: frames come as AddExternalFrame and
+  /// their frontend step runs elsewhere: `link` (which must outlive the pipeline) gets the bases
+  /// (the first at once) and gives the results. The other side's FrontendStage must be fed the
+  /// same IMU samples and frames in the same order (vio::Runtime does).
+  Status SetExternalFrontend(FrontendLink* link);
+  /// A frame of `camera` at t_cam whose frontend step runs at the link (its image or tracked
+  /// frame went to the other side's FrontendStage); the same time rules as AddImage.
+  Status AddExternalFrame(int camera, double t_cam);
 
   // The stage boundary. AddImage runs both steps in order on the caller's thread, the deterministic
   // runner; a threaded runner (issues 9, 10) calls them apart. Neither is thread-safe.

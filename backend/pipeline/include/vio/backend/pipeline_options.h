@@ -1,8 +1,8 @@
 #pragma once
 // Options of the whole pipeline (vio/backend/pipeline.h): the estimator choice and one aggregate
 // per module. YAML mapping: vio/io/options_pipeline.h (top-level `estimator:`, sections
-// `frontend:`, `initializer:`, `backend:`, `msckf:`, `imu:`, `recovery:`); commented defaults:
-// configs/euroc_mono.yaml.
+// `frontend:`, `initializer:`, `backend:`, `msckf:`, `imu:`, `recovery:`, `staging:`); commented
+// defaults: configs/euroc_mono.yaml.
 
 #include <string>
 
@@ -72,6 +72,21 @@ struct RecoveryOptions {
   Status Validate() const;
 };
 
+/// How the frontend step of a frame depends on the estimator's steps (vio/backend/frontend_stage.h).
+struct StagingOptions {
+  /// Which estimate the frontend's gyro prior of a frame reads (bias, extrinsic, td): 0, the
+  /// newest, left by the frame before it, so that the frontend waits for the estimator; 1, the
+  /// one left by the frame before that, so that the frontend step of frame k+1 can run while the
+  /// estimator takes frame k (vio::Runtime with RuntimeOptions::pipeline_threads 2 needs 1). With 1
+  /// a frame is also processed only once the IMU reaches its exposure under that estimate's td, and
+  /// every accepted frame goes through its tracker (one dropped by the queue bound too), so that
+  /// one thread and two give the same outputs. 1 takes one camera only.
+  int frontend_prediction_lag = 0;
+
+  /// frontend_prediction_lag 0 or 1.
+  Status Validate() const;
+};
+
 struct PipelineOptions {
   EstimatorKind estimator = EstimatorKind::kWindow;
   FrontendOptions frontend;
@@ -84,6 +99,7 @@ struct PipelineOptions {
   /// Saturated IMU readings are refused (section imu: as well).
   ImuRange imu_range;
   RecoveryOptions recovery;
+  StagingOptions staging;
 
   /// Every section valid; the message names the section and the failing field.
   Status Validate() const;

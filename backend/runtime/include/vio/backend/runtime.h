@@ -20,7 +20,19 @@
 // Stop() (and the destructor) processes everything queued, flushes the pipeline, delivers every
 // output and joins the worker: no thread is left and no accepted measurement is lost.
 //
-// Two runtimes share nothing (no globals): each owns its pipeline, queues and thread.
+// Two threads (RuntimeOptions::pipeline_threads 2; staging.frontend_prediction_lag 1, one camera):
+// a frontend thread runs the FrontendStage (vio/backend/frontend_stage.h) while the worker runs the
+// rest of the pipeline, so that the frontend of frame k+1 overlaps the estimator's step of frame k.
+// The push functions feed the stage directly (its own IMU copy and the images, under a second
+// lock) and queue a placeholder per frame for the worker, whose pipeline takes each frame's
+// frontend result when it processes the frame (VioPipeline::SetExternalFrontend). A run where
+// nothing is dropped gives exactly what one thread gives with the same options (VioPipeline with
+// its own stage fed in push order). Then max_queued_images bounds the images waiting for the
+// frontend; an image dropped there (or skipped in real-time mode, by the frontend thread) still
+// gets a kRejected output, as its placeholder is in the pipeline's queue. Stop() closes the stage
+// (the frontend no longer waits for IMU), drains both threads and joins them.
+//
+// Two runtimes share nothing (no globals): each owns its pipeline, queues and threads.
 
 #include <cstdint>
 #include <functional>
@@ -49,6 +61,9 @@ struct RuntimeOptions {
   bool realtime = false;
   /// Latency samples kept for the median / p99 (the newest ones).
   int latency_window = 10000;
+  /// 1: one worker runs the whole pipeline. 2: the frontend runs on a thread of its own (needs
+  /// PipelineOptions::staging.frontend_prediction_lag 1 and one camera).
+  int pipeline_threads = 1;
 
   Status Validate() const;
 };
@@ -105,7 +120,7 @@ struct RuntimeHealth {
   /// IMU sample pushed -> its propagated state delivered.
   LatencySummary imu_to_propagated;
   /// Processor time of the worker thread so far (s): what the runtime costs, whatever else loads
-  /// the machine (the latencies above are wall-clock).
+  /// the machine (the latencies above are wall-clock). With two threads, both together.
   double worker_cpu_s = 0.0;
 };
 
@@ -145,13 +160,14 @@ class Runtime {
   Status PushImage(int camera, double t_cam, const cv::Mat& image);
   /// Camera 0's image.
   Status PushImage(double t_cam, const cv::Mat& image);
-  /// A frame already tracked (e.g. from a simulator); same queue and policy as images.
+  /// A frame already tracked (e.g. from a simulator); same queue and policy as images. With two
+  /// threads a feature naming another camera than the frame is refused here (kInvalidArgument).
   Status PushTrackedFrame(const TrackedFrame& frame);
 
   /// A snapshot; callable from any thread.
   RuntimeHealth health() const;
-  /// Images waiting for the worker (cheaper than health(): for a producer that waits for room,
-  /// e.g. a dataset replay as fast as the runtime goes).
+  /// Images waiting for the worker (with two threads: for the frontend thread); cheaper than
+  /// health(): for a producer that waits for room, e.g. a dataset replay as fast as it goes.
   int queued_images() const;
   /// The pipeline's counts; callable from any thread.
   PipelineStats pipeline_stats() const;

@@ -1,9 +1,9 @@
 #pragma once
 // The whole estimator's configuration file (configs/euroc_mono.yaml): the top-level `estimator:`
 // choice (window | msckf) and one mapping per module, `frontend:`, `initializer:`, `backend:`
-// (the sliding window's) and `imu:`. Absent sections and keys keep the code defaults;
-// unknown keys anywhere are errors naming file, line and key. The aggregate itself,
-// vio::PipelineOptions, is library data (vio/backend/pipeline_options.h).
+// (the sliding window's), `msckf:`, `imu:`, `recovery:` and `staging:`. Absent sections and keys
+// keep the code defaults; unknown keys anywhere are errors naming file, line and key. The aggregate
+// itself, vio::PipelineOptions, is library data (vio/backend/pipeline_options.h).
 
 #include <string>
 
