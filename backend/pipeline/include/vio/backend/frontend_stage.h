@@ -89,7 +89,7 @@ class FrontendStage {
     int64_t ordinal = 0;
     int camera = 0;
     double t = 0.0;
-    cv::Mat image;                       ///< Empty for a frame tracked elsewhere.
+    cv::Mat image;                        ///< Empty for a frame tracked elsewhere.
     std::optional<TrackedFrame> tracked;  ///< A frame tracked elsewhere: passes through.
     std::optional<Eigen::Quaterniond> prior;
   };
