@@ -227,9 +227,11 @@ void Runtime::Impl::PushToStage(QueuedFrame* frame) {
       } else {
         frontend_stage->AddImage(frame->camera, frame->t, frame->image);
       }
-      // Images waiting for the frontend beyond the bound: the oldest goes (its output: rejected).
-      while (frontend_stage->untracked_images() > options.max_queued_images && frontend_stage->NewerImageWaits()) {
-        frontend_stage->SkipOldest("dropped: the frontend's image queue was full");
+      // The IMU stalled: more frames wait for it than the pipeline's queue holds (it dropped its
+      // placeholders already). The oldest goes untracked.
+      while (frontend_stage->waiting() > VioPipeline::kMaxQueuedFrames + options.max_queued_images &&
+             frontend_stage->NewerImageWaits()) {
+        frontend_stage->SkipOldest("dropped: waited for IMU beyond the queue bound");
         ++images_dropped_queue_full;
       }
     }
@@ -267,6 +269,13 @@ void Runtime::Impl::RunFrontend() {
 Status Runtime::Impl::Push(QueuedFrame frame) {
   std::lock_guard<std::mutex> lock(queue_mutex);
   if (stop_requested) return Status::Error("runtime: stopped; frame refused", StatusCode::kUnavailable);
+  if (two_threads() && static_cast<int>(frame_queue.size()) >= options.max_queued_images) {
+    // The placeholders carry the stage's ordinals: the new frame is refused rather than the oldest dropped.
+    ++images_dropped_queue_full;
+    return Status::Error("runtime: image queue full (" + std::to_string(options.max_queued_images) +
+                             " frames): frame refused; the worker is behind",
+                         StatusCode::kUnavailable);
+  }
   frame.seq = next_seq++;
   if (two_threads()) PushToStage(&frame);
   frame_queue.push_back(std::move(frame));
@@ -581,10 +590,6 @@ Status Runtime::PushTrackedFrame(const TrackedFrame& frame) {
 RuntimeHealth Runtime::health() const { return impl_->Health(); }
 
 int Runtime::queued_images() const {
-  if (impl_->two_threads()) {
-    std::lock_guard<std::mutex> lock(impl_->frontend_mutex);
-    return impl_->frontend_stage->untracked_images();
-  }
   std::lock_guard<std::mutex> lock(impl_->queue_mutex);
   return static_cast<int>(impl_->frame_queue.size());
 }

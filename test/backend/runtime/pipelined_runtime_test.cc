@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -244,6 +245,47 @@ TEST_F(PipelinedRuntimeTest, StopDrainsWhatIsQueued) {
   runtime->Stop();
   ExpectIdentical(reference, delivered);
   EXPECT_FALSE(runtime->PushImu(measurements_->back().imu.value()).ok()) << "stopped: pushes are refused";
+}
+
+TEST_F(PipelinedRuntimeTest, AProducerWaitingForRoomIsNotHeldByFramesWaitingForImu) {
+  // A replay as fast as the runtime goes (vio_run's): images only while the worker is behind on
+  // fewer than the bound. Frames waiting in the stage for their IMU (pushed after them) do not
+  // count, else the producer would wait for the IMU it holds. Nothing is dropped: the same outputs.
+  RuntimeOptions bounded = TwoThreads();
+  bounded.max_queued_images = 1;
+  Delivered delivered;
+  std::unique_ptr<Runtime> runtime = MakeRuntime(bounded, &delivered);
+  ASSERT_TRUE(runtime->Start().ok());
+  for (const Measurement& m : *measurements_) {
+    if (!m.imu) {
+      while (runtime->queued_images() >= bounded.max_queued_images) std::this_thread::yield();
+    }
+    const Status s = m.imu ? runtime->PushImu(*m.imu) : runtime->PushImage(m.t_cam, m.image);
+    ASSERT_TRUE(s.ok()) << s.message();
+  }
+  runtime->Stop();
+  EXPECT_EQ(runtime->health().counters.images_dropped_queue_full, 0);
+  ExpectIdentical(*reference_, delivered);
+}
+
+TEST_F(PipelinedRuntimeTest, AFullQueueRefusesTheNewFrame) {
+  // The placeholders carry the stage's ordinals, so none is dropped: the new frame is refused.
+  RuntimeOptions bounded = TwoThreads();
+  bounded.max_queued_images = 2;
+  Delivered delivered;
+  std::unique_ptr<Runtime> runtime = MakeRuntime(bounded, &delivered);  // not started: nothing drains
+  int images = 0;
+  for (const Measurement& m : *measurements_) {
+    if (m.imu) continue;
+    const Status s = runtime->PushImage(m.t_cam, m.image);
+    EXPECT_EQ(s.ok(), images < 2) << images;
+    if (!s.ok()) EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+    if (++images == 4) break;
+  }
+  EXPECT_EQ(runtime->queued_images(), 2);
+  EXPECT_EQ(runtime->health().counters.images_dropped_queue_full, 2);
+  runtime->Stop();
+  EXPECT_EQ(delivered.frames.size(), 2u) << "both accepted frames are processed at Stop()";
 }
 
 TEST_F(PipelinedRuntimeTest, StopWithoutStartDrainsOnTheCallersThread) {

@@ -137,6 +137,7 @@ class FrontendStage {
   int waiting() const { return static_cast<int>(waiting_.size()); }
   /// Images accepted and not yet taken by Prepare.
   int untracked_images() const;
+
   /// Whether a newer image of the oldest untracked frame's camera waits (the real-time skip).
   bool NewerImageWaits() const;
   /// The oldest untracked frame is skipped: its result is the error `reason`, its tracker does

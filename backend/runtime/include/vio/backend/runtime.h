@@ -27,9 +27,12 @@
 // lock) and queue a placeholder per frame for the worker, whose pipeline takes each frame's
 // frontend result when it processes the frame (VioPipeline::SetExternalFrontend). A run where
 // nothing is dropped gives exactly what one thread gives with the same options (VioPipeline with
-// its own stage fed in push order). Then max_queued_images bounds the images waiting for the
-// frontend; an image dropped there (or skipped in real-time mode, by the frontend thread) still
-// gets a kRejected output, as its placeholder is in the pipeline's queue. Stop() closes the stage
+// its own stage fed in push order). Then max_queued_images bounds the placeholders waiting for
+// the worker, and pushing onto a full queue refuses the new frame (kUnavailable, counted in
+// images_dropped_queue_full) instead of dropping the oldest (the placeholders carry the stage's
+// ordinals); a frame skipped in real-time mode (by the frontend thread), or dropped by the stage
+// when the IMU stalled for longer than VioPipeline::kMaxQueuedFrames frames, still gets a kRejected
+// output, as its placeholder is in the pipeline's queue. Stop() closes the stage
 // (the frontend no longer waits for IMU), drains both threads and joins them.
 //
 // Two runtimes share nothing (no globals): each owns its pipeline, queues and threads.
@@ -166,7 +169,7 @@ class Runtime {
 
   /// A snapshot; callable from any thread.
   RuntimeHealth health() const;
-  /// Images waiting for the worker (with two threads: for the frontend thread); cheaper than
+  /// Images (with two threads: their placeholders) waiting for the worker; cheaper than
   /// health(): for a producer that waits for room, e.g. a dataset replay as fast as it goes.
   int queued_images() const;
   /// The pipeline's counts; callable from any thread.
