@@ -10,11 +10,13 @@
 // --pipeline_threads 1 (default) runs the pipeline on the replay's thread; 2 runs it in a
 // vio::Runtime with the frontend on a thread of its own (frontend of frame k+1 while the estimator
 // takes frame k), which needs staging.frontend_prediction_lag 1 and so sets it; the replay waits
-// for room in the runtime's queues (--max_queued_images), so nothing is dropped, and the outputs
+// for room in the runtime's queues (--max_queued_images, --max_queued_imu), so nothing is dropped and the outputs
 // equal those of --pipeline_threads 1 with --frontend_prediction_lag 1. summary.json's speed
 // section has the frames per second of the whole run and the image-in to pose-out latency (from the
-// image's hand-over to the pipeline to its output; a replay as fast as the pipeline goes, so with
-// the frames waiting in the queue).
+// image's hand-over to the pipeline to its output, frames with an estimate). --replay_rate R hands
+// the measurements over at R x real time (1: as live sensors, the latency of a live system: the
+// wait for the IMU that covers the exposure plus processing); 0 (default) as fast as the pipeline
+// takes them, where the latency holds the queueing of the replay.
 // Uses imu0 and the cameras of --cameras (default cam0; the first listed is the base camera 0 of
 // the pipeline; the sliding window is monocular and refuses more than one). --backend overrides
 // the config's `estimator:` key. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
@@ -97,7 +99,13 @@ DEFINE_int32(pipeline_threads, 1,
              "1: the pipeline on the replay's thread; 2: a vio::Runtime with the frontend on its own thread (sets "
              "staging.frontend_prediction_lag 1)");
 DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 | 1; -1 = the config's");
-DEFINE_int32(max_queued_images, 2, "--pipeline_threads 2: images waiting for the frontend before the replay waits");
+DEFINE_int32(max_queued_images, 2, "--pipeline_threads 2: frames waiting for the worker before the replay waits");
+DEFINE_int32(max_queued_imu, 40,
+             "--pipeline_threads 2: IMU samples waiting for the worker before the replay waits (40: 0.2 s at 200 Hz, "
+             "enough for the frontend's lead)");
+DEFINE_double(replay_rate, 0.0,
+              "Measurements handed over at this multiple of real time (1 = as a live sensor; the latency figure); 0 = "
+              "as fast as the pipeline takes them");
 
 namespace {
 
@@ -151,6 +159,21 @@ vio::io::Json CameraNamesJson(const std::vector<std::string>& names) {
 vio::io::Json Vector(const Eigen::Vector3d& v) { return vio::io::Json::Array({v.x(), v.y(), v.z()}); }
 vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) { return vio::io::Json::Array({q.x(), q.y(), q.z(), q.w()}); }
 
+/// --replay_rate: waits until the wall clock reaches a measurement's data time (from the first one).
+class Pacer {
+ public:
+  void Wait(double t) {
+    if (!(FLAGS_replay_rate > 0.0)) return;
+    if (!first_) first_ = std::make_pair(t, Clock::now());
+    std::this_thread::sleep_until(first_->second +
+                                  std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>((t - first_->first) / FLAGS_replay_rate)));
+  }
+
+ private:
+  std::optional<std::pair<double, Clock::time_point>> first_;
+};
+
 /// Image hand-over to output of each frame with an estimate (ms): the image-in to pose-out latency.
 class LatencyMeter {
  public:
@@ -173,8 +196,12 @@ class PipelineConsumer : public vio::io::PlaybackConsumer {
  public:
   PipelineConsumer(vio::VioPipeline* pipeline, RunRecorder* recorder, LatencyMeter* latency)
       : pipeline_(pipeline), recorder_(recorder), latency_(latency) {}
-  Status AddImu(const vio::ImuSample& sample) override { return pipeline_->AddImu(sample); }
+  Status AddImu(const vio::ImuSample& sample) override {
+    pacer_.Wait(sample.t);
+    return pipeline_->AddImu(sample);
+  }
   Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
+    pacer_.Wait(t_cam);
     if (camera == 0) latency_->ImageIn(t_cam);
     return pipeline_->AddImage(camera, t_cam, image);
   }
@@ -190,6 +217,7 @@ class PipelineConsumer : public vio::io::PlaybackConsumer {
   vio::VioPipeline* pipeline_;
   RunRecorder* recorder_;
   LatencyMeter* latency_;
+  Pacer pacer_;
 };
 
 /// A vio::Runtime (--pipeline_threads 2) as the player's consumer: waits for room in its queues
@@ -209,6 +237,7 @@ class RuntimeConsumer : public vio::io::PlaybackConsumer {
     return runtime->SetCallbacks(std::move(callbacks));
   }
   Status AddImu(const vio::ImuSample& sample) override {
+    pacer_.Wait(sample.t);
     for (;;) {
       const Status pushed = runtime_->PushImu(sample);
       if (pushed.code() != vio::StatusCode::kUnavailable) return pushed;
@@ -216,6 +245,7 @@ class RuntimeConsumer : public vio::io::PlaybackConsumer {
     }
   }
   Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
+    pacer_.Wait(t_cam);
     while (runtime_->queued_images() >= max_queued_images_) std::this_thread::sleep_for(kRoomPoll);
     if (camera == 0) latency_->ImageIn(t_cam);
     return runtime_->PushImage(camera, t_cam, image);
@@ -239,6 +269,7 @@ class RuntimeConsumer : public vio::io::PlaybackConsumer {
   LatencyMeter* latency_;
   vio::Runtime* runtime_ = nullptr;
   int max_queued_images_ = 1;
+  Pacer pacer_;
   std::mutex mutex_;
   std::vector<std::pair<vio::PipelineFrameOutput, Clock::time_point>> delivered_;
 };
@@ -429,6 +460,8 @@ Status Run() {
     return Status::Error("--frontend_prediction_lag: 0, 1 or -1 (the config's)");
   }
   if (FLAGS_max_queued_images < 1) return Status::Error("--max_queued_images must be >= 1");
+  if (FLAGS_max_queued_imu < 1) return Status::Error("--max_queued_imu must be >= 1");
+  if (!(FLAGS_replay_rate >= 0.0)) return Status::Error("--replay_rate must be >= 0");
   cv::setNumThreads(FLAGS_opencv_threads);
 
   StatusOr<vio::PipelineOptions> options = vio::io::LoadPipelineOptions(FLAGS_config);
@@ -477,7 +510,7 @@ Status Run() {
     vio::RuntimeOptions runtime_options;
     runtime_options.pipeline_threads = 2;
     runtime_options.max_queued_images = FLAGS_max_queued_images;
-    runtime_options.max_queued_imu = 100000;  // the replay waits for room; a full queue only slows it
+    runtime_options.max_queued_imu = FLAGS_max_queued_imu;  // the replay waits for room
     StatusOr<std::unique_ptr<vio::Runtime>> created = vio::Runtime::Create(*options, sensors, runtime_options);
     if (!created.ok()) return created.status();
     runtime = std::move(created).value();
@@ -554,7 +587,8 @@ Status Run() {
       .Set("frames_per_s", wall_s > 0.0 ? static_cast<double>(recorder.rows().size()) / wall_s : NAN)
       .Set("image_to_pose_ms_median", vio::Percentile(latency.ms(), 0.5))
       .Set("image_to_pose_ms_p99", vio::Percentile(latency.ms(), 0.99))
-      .Set("image_to_pose_frames", static_cast<int>(latency.ms().size()));
+      .Set("image_to_pose_frames", static_cast<int>(latency.ms().size()))
+      .Set("replay_rate", FLAGS_replay_rate);
 
   std::vector<double> peak_by_minute, rss_by_minute, frame_ms_by_minute, frame_cpu_ms_by_minute;
   for (const vio::run::MinuteStats& m : recorder.minutes()) {
