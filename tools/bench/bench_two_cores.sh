@@ -16,7 +16,7 @@
 #
 # SEQUENCE_DIR defaults to the default sequence (rendered into OUT_DIR/sequence when missing, as
 # scripts/run_default.sh makes it). Environment: CPU0 [0], CPU1 [1], REPEATS [1] (the three runs
-# repeated in turn), CONFIG [configs/batch/uncapped_solver.yaml] (no wall-clock solver cap, so that
+# repeated in turn), LIVE [1] (0: no real-time runs), CONFIG [configs/batch/uncapped_solver.yaml] (no wall-clock solver cap, so that
 # the estimates do not depend on the load).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -38,7 +38,7 @@ load() { uptime | sed 's/.*load average: //'; }
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 for r in $(seq 1 "$repeats"); do
   modes=(one_core one_core_lag1 two_cores)
-  [[ $r == 1 ]] && modes+=(live_one_core live_two_cores)
+  [[ $r == 1 && ${LIVE:-1} == 1 ]] && modes+=(live_one_core live_two_cores)
   for mode in "${modes[@]}"; do
     case $mode in
       one_core) cpus=$cpu0 flags=(--pipeline_threads 1) ;;

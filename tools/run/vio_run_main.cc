@@ -15,8 +15,9 @@
 // section has the frames per second of the whole run and the image-in to pose-out latency (from the
 // image's hand-over to the pipeline to its output, frames with an estimate). --replay_rate R hands
 // the measurements over at R x real time (1: as live sensors, the latency of a live system: the
-// wait for the IMU that covers the exposure plus processing); 0 (default) as fast as the pipeline
-// takes them, where the latency holds the queueing of the replay.
+// wait for the IMU that covers the exposure plus processing, counted from when the image was due,
+// so that a replay falling behind counts its backlog); 0 (default) as fast as the pipeline takes
+// them, where the latency holds the queueing of the replay.
 // Uses imu0 and the cameras of --cameras (default cam0; the first listed is the base camera 0 of
 // the pipeline; the sliding window is monocular and refuses more than one). --backend overrides
 // the config's `estimator:` key. --time_shift_ms adds X ms to every camera stamp on the fly, which changes
@@ -162,12 +163,16 @@ vio::io::Json QuaternionXyzw(const Eigen::Quaterniond& q) { return vio::io::Json
 /// --replay_rate: waits until the wall clock reaches a measurement's data time (from the first one).
 class Pacer {
  public:
-  void Wait(double t) {
-    if (!(FLAGS_replay_rate > 0.0)) return;
+  /// The time the measurement was due (now without pacing): a late one (the replay is behind) is
+  /// not waited for, and the latency counts from when it was due.
+  Clock::time_point Wait(double t) {
+    if (!(FLAGS_replay_rate > 0.0)) return Clock::now();
     if (!first_) first_ = std::make_pair(t, Clock::now());
-    std::this_thread::sleep_until(first_->second +
-                                  std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double>((t - first_->first) / FLAGS_replay_rate)));
+    const Clock::time_point due =
+        first_->second + std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>((t - first_->first) / FLAGS_replay_rate));
+    std::this_thread::sleep_until(due);
+    return due;
   }
 
  private:
@@ -177,7 +182,7 @@ class Pacer {
 /// Image hand-over to output of each frame with an estimate (ms): the image-in to pose-out latency.
 class LatencyMeter {
  public:
-  void ImageIn(double t_cam) { in_.emplace_back(t_cam, Clock::now()); }
+  void ImageIn(double t_cam, Clock::time_point at) { in_.emplace_back(t_cam, at); }
   void Out(const vio::PipelineFrameOutput& o, Clock::time_point at) {
     while (!in_.empty() && in_.front().first < o.t_cam - 1e-6) in_.pop_front();  // refused before the queue
     if (in_.empty() || std::abs(in_.front().first - o.t_cam) > 1e-6) return;
@@ -201,8 +206,8 @@ class PipelineConsumer : public vio::io::PlaybackConsumer {
     return pipeline_->AddImu(sample);
   }
   Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
-    pacer_.Wait(t_cam);
-    if (camera == 0) latency_->ImageIn(t_cam);
+    const Clock::time_point due = pacer_.Wait(t_cam);
+    if (camera == 0) latency_->ImageIn(t_cam, due);
     return pipeline_->AddImage(camera, t_cam, image);
   }
   void AfterMeasurement() override {
@@ -245,9 +250,9 @@ class RuntimeConsumer : public vio::io::PlaybackConsumer {
     }
   }
   Status AddImage(int camera, double t_cam, const cv::Mat& image) override {
-    pacer_.Wait(t_cam);
+    const Clock::time_point due = pacer_.Wait(t_cam);
     while (runtime_->queued_images() >= max_queued_images_) std::this_thread::sleep_for(kRoomPoll);
-    if (camera == 0) latency_->ImageIn(t_cam);
+    if (camera == 0) latency_->ImageIn(t_cam, due);
     return runtime_->PushImage(camera, t_cam, image);
   }
   void AfterMeasurement() override {
