@@ -151,7 +151,7 @@ void MinEigenCornerResponse::Compute(const cv::Mat& image, int block_size, cv::M
   diff_.resize(w);
   const size_t ring = static_cast<size_t>(block_size) * w;
   for (std::vector<float>* v : {&ring_xx_, &ring_xy_, &ring_yy_}) v->resize(ring);
-  const size_t padded = static_cast<size_t>(w + 2 * r);
+  const size_t padded = static_cast<size_t>(w) + 2 * static_cast<size_t>(r);
   for (std::vector<float>* v : {&row_xx_, &row_xy_, &row_yy_}) v->resize(padded);
   for (std::vector<float>* v : {&sum_xx_, &sum_xy_, &sum_yy_}) v->resize(w);
   response->create(h, w, CV_32FC1);

@@ -48,7 +48,7 @@ class GyroBiasPrior {
   GyroBiasPrior(const Eigen::Vector3d& bg, double sigma) : bg_(bg), inv_sigma_(1.0 / sigma) {}
   template <typename T>
   bool operator()(const T* bg, T* residual) const {
-    for (int i = 0; i < 3; ++i) residual[i] = (bg[i] - T(bg_[i])) * T(inv_sigma_);
+    for (int i = 0; i < 3; ++i) residual[i] = (bg[i] - static_cast<T>(bg_[i])) * static_cast<T>(inv_sigma_);
     return true;
   }
 

@@ -39,7 +39,7 @@ Eigen::Vector3d EvaluateGyroRotationResidual(const GyroRotationMeasurement& m, c
   const Eigen::Matrix3d N = m.q_ci_cj.toRotationMatrix() * so3::Exp(-m.omega_cj * dtd);
   const Eigen::Matrix3d M = so3::Exp(m.omega_ci * dtd) * N;
   const Eigen::Matrix3d E = A * X * M * X.transpose();
-  const Eigen::Vector3d r = so3::Log(E);
+  Eigen::Vector3d r = so3::Log(E);
   if (jacobians != nullptr) {
     const Eigen::Matrix3d jr_inv = so3::RightJacobianInverse(r);
     // R_b_c Exp(phi):  E' = E Exp(X (M^T - I) phi).

@@ -77,10 +77,8 @@ std::string ToString(InitStatus status) {
 }
 
 StatusOr<Initializer> Initializer::Create(const InitializerOptions& options, const InitializerSensors& sensors) {
-  const Status o = options.Validate();
-  if (!o.ok()) return o;
-  const Status s = sensors.Validate();
-  if (!s.ok()) return s;
+  if (Status o = options.Validate(); !o.ok()) return o;
+  if (Status s = sensors.Validate(); !s.ok()) return s;
   const CameraCalibration& camera = sensors.cameras[0];
   SensorModel model;
   model.focal_length_px = std::move(camera.MakeModel()).value()->mean_focal_length_px();
@@ -93,8 +91,7 @@ StatusOr<Initializer> Initializer::Create(const InitializerOptions& options, con
 void Initializer::Reset() { *this = Initializer(options_, sensors_); }
 
 Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
-  const Status check = CheckFrame(frame, last_frame_t_);
-  if (!check.ok()) return check;
+  if (Status check = CheckFrame(frame, last_frame_t_); !check.ok()) return check;
   last_frame_t_ = frame.t;
   if (done()) return Status::Ok();
   if (!first_frame_t_) first_frame_t_ = frame.t;

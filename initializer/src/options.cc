@@ -91,10 +91,9 @@ std::string ToString(InitFailure failure) {
 }
 
 Status KeyframeOptions::Validate() const {
-  const Status s =
-      First(Positive("min_parallax_px", min_parallax_px), AtLeast("min_tracked_features", min_tracked_features, 0),
-            Positive("max_interval_s", max_interval_s), AtLeast("min_keyframes", min_keyframes, 5),
-            AtLeast("max_keyframes", max_keyframes, 5));
+  Status s = First(Positive("min_parallax_px", min_parallax_px),
+                   AtLeast("min_tracked_features", min_tracked_features, 0), Positive("max_interval_s", max_interval_s),
+                   AtLeast("min_keyframes", min_keyframes, 5), AtLeast("max_keyframes", max_keyframes, 5));
   if (!s.ok()) return s;
   if (max_keyframes < min_keyframes) {
     return Status::Error("max_keyframes (" + std::to_string(max_keyframes) + ") must be >= min_keyframes (" +
@@ -139,7 +138,7 @@ Status InertialAlignmentOptions::Validate() const {
 }
 
 Status ConvergenceOptions::Validate() const {
-  const Status s = First(
+  Status s = First(
       AtLeast("stable_attempts", stable_attempts, 1), Positive("max_rotation_change_deg", max_rotation_change_deg),
       Positive("max_translation_change_m", max_translation_change_m), Positive("max_td_change_s", max_td_change_s),
       Positive("max_scale_change_relative", max_scale_change_relative));

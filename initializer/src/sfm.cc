@@ -160,7 +160,7 @@ bool RegisterByPnp(const Tracks& tracks, const std::map<FeatureId, Eigen::Vector
   }
   if (static_cast<int>(object.size()) < options.min_pnp_inliers) return false;
   cv::Mat R_guess;
-  cv::eigen2cv(Eigen::Matrix3d(guess.q.toRotationMatrix()), R_guess);
+  cv::eigen2cv(guess.q.toRotationMatrix(), R_guess);
   cv::Mat rvec, tvec;
   cv::Rodrigues(R_guess, rvec);
   cv::eigen2cv(guess.t, tvec);
@@ -432,6 +432,7 @@ SfmResult RunSfm(const std::vector<TrackedFrame>& keyframes, double focal_length
   }
 
   std::vector<CameraFromC0> solved;
+  solved.reserve(poses.size());
   for (const auto& p : poses) solved.push_back(*p);
   BundleAdjust(tracks, solved, result.points_c0, threshold, options.bundle_adjustment_iterations);
 

@@ -32,6 +32,7 @@ ImuBuffer Uniform(int n, double dt = 0.005) {
 
 std::vector<double> Stamps(const std::vector<ImuSample>& samples) {
   std::vector<double> t;
+  t.reserve(samples.size());
   for (const ImuSample& s : samples) t.push_back(s.t);
   return t;
 }

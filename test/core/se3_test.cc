@@ -16,9 +16,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 const std::vector<double>& TestAngles() {
-  static const std::vector<double> angles = {0.0, 1e-12,      1e-9,       1e-6, 1e-4, 1e-2,
-                                             0.5, 1.0 - 1e-9, 1.0 + 1e-9, 2.0,  3.0,  kPi - 1e-6};
-  return angles;
+  static const std::vector<double> kAngles = {0.0, 1e-12,      1e-9,       1e-6, 1e-4, 1e-2,
+                                              0.5, 1.0 - 1e-9, 1.0 + 1e-9, 2.0,  3.0,  kPi - 1e-6};
+  return kAngles;
 }
 
 void ExpectMatrixNear(const Eigen::MatrixXd& actual, const Eigen::MatrixXd& expected, double tol) {

@@ -16,10 +16,10 @@ constexpr double kPi = 3.14159265358979323846;
 // Angles that exercise every branch: exact zero, the Taylor regions, the series/closed-form
 // switch points (0.25 and 1.0 rad), and the neighbourhood of pi.
 const std::vector<double>& TestAngles() {
-  static const std::vector<double> angles = {0.0,        1e-12,       1e-9,        1e-6,       1e-4,
-                                             1e-2,       0.25 - 1e-9, 0.25 + 1e-9, 0.5,        1.0 - 1e-9,
-                                             1.0 + 1e-9, 2.0,         3.0,         kPi - 1e-3, kPi - 1e-6};
-  return angles;
+  static const std::vector<double> kAngles = {0.0,        1e-12,       1e-9,        1e-6,       1e-4,
+                                              1e-2,       0.25 - 1e-9, 0.25 + 1e-9, 0.5,        1.0 - 1e-9,
+                                              1.0 + 1e-9, 2.0,         3.0,         kPi - 1e-3, kPi - 1e-6};
+  return kAngles;
 }
 
 class So3Test : public ::testing::Test {

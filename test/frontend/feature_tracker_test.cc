@@ -211,7 +211,7 @@ TEST(FeatureTracker, MaskExcludesRegion) {
     const auto frame = tracker.Process(k * kDt, Crop(texture, 100 + 4.0 * k, 100));
     ASSERT_TRUE(frame.ok());
     EXPECT_GT(frame->features.size(), 40u);
-    for (const auto& f : frame->features) EXPECT_GE(f.pixel.x(), kWidth / 2 - 0.5);
+    for (const auto& f : frame->features) EXPECT_GE(f.pixel.x(), 0.5 * kWidth - 0.5);
   }
 }
 

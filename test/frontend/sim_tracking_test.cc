@@ -35,7 +35,7 @@ struct SimResult {
   int frames = 0;
 };
 
-SimResult RunSimulation(sim::Scenario scenario, bool use_rotation) {
+SimResult RunSimulation(const sim::Scenario& scenario, bool use_rotation) {
   SimResult result;
   auto sequence = sim::SimulateFeatures(scenario);
   EXPECT_TRUE(sequence.ok()) << sequence.status().message();

@@ -15,13 +15,13 @@ namespace vio::fuzz {
 /// A scratch folder for this process, created once (under $TMPDIR, else /tmp) and reused: the
 /// harnesses overwrite the same files on every input.
 inline const std::string& ScratchDir() {
-  static const std::string dir = [] {
+  static const std::string kDir = [] {
     const char* tmp = std::getenv("TMPDIR");
     std::string pattern = std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/vio_fuzz_XXXXXX";
     if (mkdtemp(pattern.data()) == nullptr) std::abort();
     return pattern;
   }();
-  return dir;
+  return kDir;
 }
 
 /// `ScratchDir()/relative` (its parent folders created) holding exactly the fuzzer's bytes.

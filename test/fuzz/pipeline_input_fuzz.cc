@@ -127,8 +127,8 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  static const vio::PipelineOptions options = SmallOptions();
-  vio::StatusOr<vio::VioPipeline> pipeline = vio::VioPipeline::Create(options, SmallSensors());
+  static const vio::PipelineOptions kOptions = SmallOptions();
+  vio::StatusOr<vio::VioPipeline> pipeline = vio::VioPipeline::Create(kOptions, SmallSensors());
   if (!pipeline.ok()) {  // the harness's own configuration must be valid
     std::fprintf(stderr, "pipeline_input_fuzz: %s\n", pipeline.status().message().c_str());
     std::abort();

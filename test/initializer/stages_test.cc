@@ -39,7 +39,7 @@ GyroRotationMeasurement RandomMeasurement(std::mt19937_64& rng) {
 TEST(GyroRotationFactor, AnalyticJacobiansMatchNumericDifferentiation) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  constexpr double h = 1e-6;
+  constexpr double kStep = 1e-6;
   for (int trial = 0; trial < 20; ++trial) {
     const GyroRotationMeasurement m = RandomMeasurement(rng);
     const Eigen::Quaterniond q = so3::ExpQuaternion(Eigen::Vector3d(u(rng), u(rng), u(rng)) * 2.0);
@@ -49,22 +49,25 @@ TEST(GyroRotationFactor, AnalyticJacobiansMatchNumericDifferentiation) {
     const Eigen::Vector3d r0 = EvaluateGyroRotationResidual(m, q, dtd, bg, &J);
     Eigen::Matrix3d num_rot, num_bg;
     for (int i = 0; i < 3; ++i) {
-      const Eigen::Vector3d e = Eigen::Vector3d::Unit(i) * h;
+      const Eigen::Vector3d e = Eigen::Vector3d::Unit(i) * kStep;
       num_rot.col(i) = (EvaluateGyroRotationResidual(m, q * so3::ExpQuaternion(e), dtd, bg) -
                         EvaluateGyroRotationResidual(m, q * so3::ExpQuaternion(-e), dtd, bg)) /
-                       (2 * h);
+                       (2 * kStep);
       num_bg.col(i) =
-          (EvaluateGyroRotationResidual(m, q, dtd, bg + e) - EvaluateGyroRotationResidual(m, q, dtd, bg - e)) / (2 * h);
+          (EvaluateGyroRotationResidual(m, q, dtd, bg + e) - EvaluateGyroRotationResidual(m, q, dtd, bg - e)) /
+          (2 * kStep);
     }
     const Eigen::Vector3d num_td =
-        (EvaluateGyroRotationResidual(m, q, dtd + h, bg) - EvaluateGyroRotationResidual(m, q, dtd - h, bg)) / (2 * h);
+        (EvaluateGyroRotationResidual(m, q, dtd + kStep, bg) - EvaluateGyroRotationResidual(m, q, dtd - kStep, bg)) /
+        (2 * kStep);
     Eigen::Matrix3d num_camera;
     for (int i = 0; i < 3; ++i) {
       GyroRotationMeasurement plus = m, minus = m;
-      plus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(Eigen::Vector3d::Unit(i) * h);
-      minus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(-Eigen::Vector3d::Unit(i) * h);
+      plus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(Eigen::Vector3d::Unit(i) * kStep);
+      minus.q_ci_cj = m.q_ci_cj * so3::ExpQuaternion(-Eigen::Vector3d::Unit(i) * kStep);
       num_camera.col(i) =
-          (EvaluateGyroRotationResidual(plus, q, dtd, bg) - EvaluateGyroRotationResidual(minus, q, dtd, bg)) / (2 * h);
+          (EvaluateGyroRotationResidual(plus, q, dtd, bg) - EvaluateGyroRotationResidual(minus, q, dtd, bg)) /
+          (2 * kStep);
     }
     EXPECT_LT((num_camera - J.d_camera).norm(), 1e-6 * (1.0 + num_camera.norm())) << "trial " << trial;
     EXPECT_LT((num_rot - J.d_rotation).norm(), 1e-6 * (1.0 + num_rot.norm())) << "trial " << trial;
@@ -103,7 +106,7 @@ TEST(GyroRotationFactor, CeresAmbientJacobianComposesWithManifold) {
 TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
   std::mt19937_64 rng(13);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  constexpr double h = 1e-6;
+  constexpr double kStep = 1e-6;
   RightQuaternionManifold manifold;
   for (int trial = 0; trial < 10; ++trial) {
     const GyroRotationMeasurement m = RandomMeasurement(rng);
@@ -136,7 +139,7 @@ TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
       Eigen::Matrix3d numeric;
       for (int i = 0; i < 3; ++i) {
         double plus[4], minus[4];
-        const Eigen::Vector3d e = Eigen::Vector3d::Unit(i) * h;
+        const Eigen::Vector3d e = Eigen::Vector3d::Unit(i) * kStep;
         manifold.Plus(blocks[b], e.data(), plus);
         manifold.Plus(blocks[b], (-e).eval().data(), minus);
         const double* p_plus[3] = {x, x + 4, x + 8};
@@ -145,21 +148,21 @@ TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
         p_minus[b] = minus;
         numeric.col(i) = (evaluate(p_plus[0], p_plus[1], p_plus[2], x + 12, bg) -
                           evaluate(p_minus[0], p_minus[1], p_minus[2], x + 12, bg)) /
-                         (2 * h);
+                         (2 * kStep);
       }
       EXPECT_LT((J_amb * J_plus - numeric).norm(), 1e-6 * (1.0 + numeric.norm()))
           << "trial " << trial << " block " << b;
     }
-    double td_plus = x[12] + h, td_minus = x[12] - h;
+    double td_plus = x[12] + kStep, td_minus = x[12] - kStep;
     const Eigen::Vector3d num_td =
-        (evaluate(x, x + 4, x + 8, &td_plus, bg) - evaluate(x, x + 4, x + 8, &td_minus, bg)) / (2 * h);
+        (evaluate(x, x + 4, x + 8, &td_plus, bg) - evaluate(x, x + 4, x + 8, &td_minus, bg)) / (2 * kStep);
     EXPECT_LT((num_td - Eigen::Map<const Eigen::Vector3d>(j_td)).norm(), 1e-6 * (1.0 + num_td.norm()));
     Eigen::Matrix3d num_bg;
     for (int i = 0; i < 3; ++i) {
       double bp[3] = {bg[0], bg[1], bg[2]}, bm[3] = {bg[0], bg[1], bg[2]};
-      bp[i] += h;
-      bm[i] -= h;
-      num_bg.col(i) = (evaluate(x, x + 4, x + 8, x + 12, bp) - evaluate(x, x + 4, x + 8, x + 12, bm)) / (2 * h);
+      bp[i] += kStep;
+      bm[i] -= kStep;
+      num_bg.col(i) = (evaluate(x, x + 4, x + 8, x + 12, bp) - evaluate(x, x + 4, x + 8, x + 12, bm)) / (2 * kStep);
     }
     const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J_bg(j_bg);
     EXPECT_LT((num_bg - J_bg).norm(), 1e-6 * (1.0 + num_bg.norm()));

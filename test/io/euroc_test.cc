@@ -1,5 +1,6 @@
 #include "vio/io/euroc.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -186,7 +187,7 @@ class EurocBrokenFiles : public ::testing::Test {
 
   /// IMU file with three good rows, then `row`, then one more good row.
   std::string ImuWith(const std::string& row) {
-    const std::string path = dir_ + "/imu.csv";
+    std::string path = dir_ + "/imu.csv";
     WriteFile(path, std::string(kImuHeader) +
                         "1000,0.1,0.2,0.3,1,2,3\n"
                         "2000,0.1,0.2,0.3,1,2,3\n"
@@ -424,7 +425,7 @@ class EurocSensorYaml : public EurocBrokenFiles {
     EXPECT_NE(at, std::string::npos) << from;
     if (at != std::string::npos) text.replace(at, from.size(), to);
     fs::create_directories(dir_ + "/cam0");
-    const std::string path = dir_ + "/cam0/sensor.yaml";
+    std::string path = dir_ + "/cam0/sensor.yaml";
     WriteFile(path, text);
     return path;
   }
@@ -497,7 +498,7 @@ TEST_F(EurocSensorYaml, ImuYamlErrors) {
 TEST_F(EurocBrokenFiles, WritersRoundTripExactly) {
   std::vector<ImuRecord> imu(3);
   for (int i = 0; i < 3; ++i) {
-    imu[i].t_ns = 1403715273262142976 + i * 5'000'001;
+    imu[i].t_ns = 1403715273262142976 + int64_t{i} * 5'000'001;
     imu[i].gyro = Eigen::Vector3d(0.1 * i + 1e-17, -1.0 / 3.0, 1e-300);
     imu[i].accel = Eigen::Vector3d(9.80665, -2.0 / 7.0 * i, 123456.789);
   }

@@ -4,6 +4,7 @@
 // cover the span must give a clear error.
 
 #include <algorithm>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -126,7 +127,7 @@ TEST(SimRecordedImuTest, ShortOrForeignImuIsAClearError) {
   std::vector<io::ImuRecord> real = io::ReadImuCsv(V102Imu()).value();
 
   // Ends 5 s into a 12 s span.
-  std::vector<io::ImuRecord> short_imu(real.begin(), real.begin() + 200 * 7);
+  std::vector<io::ImuRecord> short_imu(real.begin(), real.begin() + std::ptrdiff_t{200} * 7);
   ASSERT_TRUE(io::WriteImuCsv(dir + "/short.csv", short_imu).ok());
   const StatusOr<SimulatedSequence> too_short =
       SimulateHybrid(V102Scenario(12.0), ImuFrom(dir + "/short.csv"), nullptr);

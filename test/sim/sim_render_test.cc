@@ -36,14 +36,15 @@ TEST(SimRenderTest, FilteredTextureIsTheAreaAverage) {
   for (const Eigen::Vector2d& ab :
        {Eigen::Vector2d(1.23, 2.71), Eigen::Vector2d(3.0, 1.0), Eigen::Vector2d(0.51, 0.2)}) {
     const double w = 0.1;  // < half a cell: exact box filter
-    constexpr int n = 200;
+    constexpr int kSamples = 200;
     double sum = 0.0;
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) {
-        sum += scene.Intensity(kWallXMax, ab.x() - w / 2 + w * (i + 0.5) / n, ab.y() - w / 2 + w * (j + 0.5) / n, 0.0);
+    for (int i = 0; i < kSamples; ++i) {
+      for (int j = 0; j < kSamples; ++j) {
+        sum += scene.Intensity(kWallXMax, ab.x() - w / 2 + w * (i + 0.5) / kSamples,
+                               ab.y() - w / 2 + w * (j + 0.5) / kSamples, 0.0);
       }
     }
-    EXPECT_NEAR(scene.Intensity(kWallXMax, ab.x(), ab.y(), w), sum / (n * n), 0.5);
+    EXPECT_NEAR(scene.Intensity(kWallXMax, ab.x(), ab.y(), w), sum / (kSamples * kSamples), 0.5);
   }
   // A footprint of a whole cell or more gives the texture's mean grey (min + max) / 2.
   EXPECT_NEAR(scene.Intensity(kWallXMax, 1.0, 1.0, 0.3), 0.5 * (20.0 + 235.0), 1e-3);

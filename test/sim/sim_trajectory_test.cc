@@ -29,13 +29,13 @@ std::unique_ptr<Trajectory> SplineOfCircle() {
 
 /// Central differences of the pose against the analytic velocity, acceleration and body rate.
 void ExpectDerivativesMatch(const Trajectory& trajectory, double t) {
-  constexpr double h = 1e-4;
+  constexpr double kStep = 1e-4;
   const TrajectoryState s = trajectory.Evaluate(t);
-  const TrajectoryState sp = trajectory.Evaluate(t + h);
-  const TrajectoryState sm = trajectory.Evaluate(t - h);
-  const Eigen::Vector3d v_num = (sp.T_w_b.p() - sm.T_w_b.p()) / (2 * h);
-  const Eigen::Vector3d a_num = (sp.T_w_b.p() - 2 * s.T_w_b.p() + sm.T_w_b.p()) / (h * h);
-  const Eigen::Vector3d w_num = so3::Log(sm.T_w_b.q().conjugate() * sp.T_w_b.q()) / (2 * h);
+  const TrajectoryState sp = trajectory.Evaluate(t + kStep);
+  const TrajectoryState sm = trajectory.Evaluate(t - kStep);
+  const Eigen::Vector3d v_num = (sp.T_w_b.p() - sm.T_w_b.p()) / (2 * kStep);
+  const Eigen::Vector3d a_num = (sp.T_w_b.p() - 2 * s.T_w_b.p() + sm.T_w_b.p()) / (kStep * kStep);
+  const Eigen::Vector3d w_num = so3::Log(sm.T_w_b.q().conjugate() * sp.T_w_b.q()) / (2 * kStep);
   EXPECT_LT((v_num - s.v_w_b).norm(), 1e-6 * (1 + s.v_w_b.norm())) << "t = " << t;
   EXPECT_LT((a_num - s.a_w_b).norm(), 1e-3 * (1 + s.a_w_b.norm())) << "t = " << t;
   EXPECT_LT((w_num - s.omega_b).norm(), 1e-6 * (1 + s.omega_b.norm())) << "t = " << t;

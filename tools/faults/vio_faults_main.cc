@@ -380,7 +380,7 @@ Status WriteCopy(const fs::path& in_root, const fs::path& out_root, const Degrad
     if (!fs::exists(source)) continue;  // a cut line's file name, or a file missing in the source already
     const fs::path target = out_mav0 / "cam0" / "data" / fields[1];
     const auto content = d.image_content.find(fields[1]);
-    const Status s =
+    Status s =
         content == d.image_content.end() ? LinkEntry(source, target) : WriteImage(source, content->second, target);
     if (!s.ok()) return s;
   }

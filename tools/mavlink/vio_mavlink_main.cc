@@ -182,7 +182,7 @@ class RuntimeConsumer : public vio::io::PlaybackConsumer {
       return Status::Ok();
     }
     for (;;) {
-      const Status pushed = runtime_->PushImu(sample);
+      Status pushed = runtime_->PushImu(sample);
       if (FLAGS_realtime || pushed.code() != vio::StatusCode::kUnavailable) return pushed;
       std::this_thread::sleep_for(kRoomPoll);  // the IMU queue is full
     }

@@ -243,7 +243,7 @@ class RuntimeConsumer : public vio::io::PlaybackConsumer {
   Status AddImu(const vio::ImuSample& sample) override {
     pacer_.Wait(sample.t);
     for (;;) {
-      const Status pushed = runtime_->PushImu(sample);
+      Status pushed = runtime_->PushImu(sample);
       if (pushed.code() != vio::StatusCode::kUnavailable) return pushed;
       std::this_thread::sleep_for(kRoomPoll);  // the IMU queue is full
     }

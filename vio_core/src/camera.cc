@@ -123,8 +123,8 @@ class PinholeRadtan final : public CameraModel {
     const double y = xy.y();
     const double r2 = x * x + y * y;
     const double radial = 1.0 + r2 * (k1 + k2 * r2);
-    const Eigen::Vector2d xd(x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
-                             y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y);
+    Eigen::Vector2d xd(x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x),
+                       y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y);
     // d radial / d r2
     const double d_radial = k1 + 2.0 * k2 * r2;
     const double cross = 2.0 * x * y * d_radial + 2.0 * p1 * x + 2.0 * p2 * y;

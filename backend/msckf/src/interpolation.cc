@@ -11,7 +11,7 @@ namespace vio::msckf {
 // dk/d2 = lambda Jr(lambda theta) Jr^-1(theta) (the paper's eq. 28 for R_w_b); theta is an
 // eigenvector of Jr(lambda theta), so dk/dlambda = theta. The position is linear in both ends.
 Pose InterpolatePose(const Pose& T_w_1, const Pose& T_w_2, double lambda, InterpolationJacobians* jacobians) {
-  const Pose T_w_k = se3::InterpolateSo3xR3(T_w_1, T_w_2, lambda);
+  Pose T_w_k = se3::InterpolateSo3xR3(T_w_1, T_w_2, lambda);
   if (jacobians == nullptr) return T_w_k;
   const Eigen::Vector3d theta = so3::Log(T_w_1.q().conjugate() * T_w_2.q());
   const Eigen::Matrix3d a = lambda * so3::RightJacobian(lambda * theta) * so3::RightJacobianInverse(theta);

@@ -487,10 +487,11 @@ std::vector<TrackKey> MsckfEstimator::Impl::SelectFeatures() const {
           return o.t_cam + cameras[o.camera].td - td0() < clones[1].t_cam - kSameStampTolerance &&
                  o.t_cam + cameras[o.camera].td - td0() >= oldest - kSameStampTolerance;
         });
-    if (track.lost || long_track || sees_oldest) ready.push_back({n, key});
+    if (track.lost || long_track || sees_oldest) ready.emplace_back(n, key);
   }
   std::sort(ready.begin(), ready.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   std::vector<TrackKey> keys;
+  keys.reserve(ready.size());
   for (const auto& [n, key] : ready) keys.push_back(key);
   return keys;
 }
@@ -528,7 +529,7 @@ Pose MsckfEstimator::Impl::PoseAt(const PoseSource& source, bool first_estimate)
 bool MsckfEstimator::Impl::LinearizeFeature(const Track& track, StackedMeasurement* stacked) {
   std::vector<std::pair<const Observation*, PoseSource>> used;
   for (const Observation& o : track.observations) {
-    if (const std::optional<PoseSource> s = FindPoseSource(o)) used.push_back({&o, *s});
+    if (const std::optional<PoseSource> s = FindPoseSource(o)) used.emplace_back(&o, *s);
   }
   if (static_cast<int>(used.size()) < options.min_track_observations) return false;
   ++stacked->candidates;

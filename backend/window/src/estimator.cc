@@ -432,7 +432,7 @@ SlidingWindowEstimator::~SlidingWindowEstimator() = default;
 
 Status SlidingWindowEstimator::Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames,
                                      const ImuBuffer& imu) {
-  const Status s = impl_->Start(estimate, frames, imu);
+  Status s = impl_->Start(estimate, frames, imu);
   if (!s.ok()) {
     // Leave nothing half-built behind.
     impl_->frames.clear();

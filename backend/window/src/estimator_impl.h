@@ -49,7 +49,7 @@ struct SlidingWindowEstimator::Impl {
   const EstimatorOptions& opts() const { return options.estimator; }
 
   // --- estimator.cc ---
-  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& frames, const ImuBuffer& imu);
+  Status Start(const InitEstimate& estimate, const std::vector<TrackedFrame>& tracked, const ImuBuffer& imu);
   StatusOr<EstimatorFrameOutput> AddFrame(const TrackedFrame& frame, const ImuBuffer& imu);
   void Reset();
   /// Moves to kFailed; the returned Status carries the message.

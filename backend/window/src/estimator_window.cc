@@ -8,7 +8,6 @@
 
 namespace vio {
 
-using estimator_internal::Landmark;
 using estimator_internal::Observation;
 
 void SlidingWindowEstimator::Impl::AddObservations(const TrackedFrame& frame, FrameState* state) {

@@ -190,8 +190,8 @@ TEST_F(VioMarginalizationTest, ResolvingAfterMarginalizationGivesTheFullEstimate
   std::vector<PoseBlock> full_poses;
   std::vector<SpeedBiasBlock> full_speed_bias;
   for (int k = 0; k < vio_.num_keyframes(); ++k) {
-    full_poses.push_back(Eigen::Map<const PoseBlock>(vio_.pose(k)));
-    full_speed_bias.push_back(Eigen::Map<const SpeedBiasBlock>(vio_.speed_bias(k)));
+    full_poses.emplace_back(Eigen::Map<const PoseBlock>(vio_.pose(k)));
+    full_speed_bias.emplace_back(Eigen::Map<const SpeedBiasBlock>(vio_.speed_bias(k)));
   }
 
   for (int oldest = 0; oldest < 2; ++oldest) {
@@ -234,7 +234,7 @@ Eigen::VectorXd GlobalMotionDirection(const LinearPrior& prior, test::SmallVioPr
     if (is_body_pose) {
       const Eigen::Vector3d p = b.x0.head<3>();
       const Eigen::Quaterniond q(b.x0[6], b.x0[3], b.x0[4], b.x0[5]);
-      direction.segment<3>(offset) = rotation ? Eigen::Vector3d(axis.cross(p)) : axis;
+      direction.segment<3>(offset) = rotation ? axis.cross(p) : axis;
       if (rotation) direction.segment<3>(offset + 3) = q.conjugate() * axis;
     } else if (b.AmbientSize() == kSpeedBiasBlockSize && rotation) {
       direction.segment<3>(offset) = axis.cross(Eigen::Vector3d(b.x0.head<3>()));

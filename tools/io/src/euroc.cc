@@ -357,7 +357,7 @@ StatusOr<std::vector<GroundTruthRecord>> ReadGroundTruthCsv(const std::string& p
 namespace {
 
 /// EuRoC T_BS (sensor S in body B) as a Pose, checked to be a rigid transform.
-Status ReadT_BS(const YamlReader& yaml, bool required, Pose* T_BS) {
+Status ReadSensorInBody(const YamlReader& yaml, bool required, Pose* T_BS) {
   if (!yaml.Has("T_BS")) return required ? yaml.Error("T_BS", "required key is missing") : Status::Ok();
   Eigen::MatrixXd T;
   if (Status s = yaml.GetMatrix("T_BS", 4, 4, &T); !s.ok()) return s;
@@ -405,7 +405,7 @@ Status ReadImuSensorYamlWithPose(const std::string& path, ImuCalibration* imu, P
                             "gyroscope_random_walk", "accelerometer_noise_density", "accelerometer_random_walk"});
   if (!yaml.ok()) return yaml.status();
   if (Status s = CheckSensorType(*yaml, "imu"); !s.ok()) return s;
-  if (Status s = ReadT_BS(*yaml, /*required=*/false, T_BS); !s.ok()) return s;
+  if (Status s = ReadSensorInBody(*yaml, /*required=*/false, T_BS); !s.ok()) return s;
   ImuNoise& noise = imu->noise;
   const std::pair<const char*, double*> densities[] = {{"gyroscope_noise_density", &noise.gyro_noise_density},
                                                        {"gyroscope_random_walk", &noise.gyro_random_walk},
@@ -441,7 +441,7 @@ StatusOr<CameraCalibration> ReadCameraSensorYaml(const std::string& path) {
   std::error_code error;
   camera.name = fs::absolute(path, error).lexically_normal().parent_path().filename().string();
   if (Status s = CheckSensorType(*yaml, "camera"); !s.ok()) return s;
-  if (Status s = ReadT_BS(*yaml, /*required=*/true, &camera.T_b_c); !s.ok()) return s;
+  if (Status s = ReadSensorInBody(*yaml, /*required=*/true, &camera.T_b_c); !s.ok()) return s;
   if (Status s = GetPositive(*yaml, "rate_hz", /*required=*/false, &camera.rate_hz); !s.ok()) return s;
 
   Eigen::VectorXd resolution;
@@ -666,11 +666,12 @@ std::string YamlList(const Eigen::VectorXd& v) {
 }
 
 /// EuRoC's T_BS block: a 4x4 {cols, rows, data} mapping, one matrix row per line.
-std::string YamlT_BS(const Pose& pose) {
+std::string SensorInBodyYaml(const Pose& pose) {
   const Eigen::Matrix4d T = pose.Matrix();
   std::string text = "T_BS:\n  cols: 4\n  rows: 4\n  data: [";
   for (int r = 0; r < 4; ++r) {
     std::vector<std::string> items;
+    items.reserve(4);
     for (int c = 0; c < 4; ++c) items.push_back(FormatDouble(T(r, c)));
     text += (r > 0 ? ",\n         " : "") + Join(items, ", ");
   }
@@ -754,7 +755,7 @@ Status WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c
   const bool radtan = camera.model == CameraModelType::kPinholeRadtan;
   std::string text =
       "%YAML:1.0\n# General sensor definitions.\nsensor_type: camera\ncomment: " + YamlScalar(camera.name) +
-      "\n\n# Sensor extrinsics wrt. the body-frame.\n" + YamlT_BS(camera.T_b_c);
+      "\n\n# Sensor extrinsics wrt. the body-frame.\n" + SensorInBodyYaml(camera.T_b_c);
   text += "\n# Camera specific definitions.\nrate_hz: " + FormatDouble(camera.rate_hz) + "\n";
   text += "resolution: [" + std::to_string(camera.width) + ", " + std::to_string(camera.height) + "]\n";
   text += "camera_model: pinhole\nintrinsics: " + YamlList(camera.params.head<4>()) + " #fu, fv, cu, cv\n";
@@ -778,7 +779,7 @@ Status WriteImuSensorYaml(const std::string& path, const ImuCalibration& imu) {
   std::string text =
       "%YAML:1.0\n# General sensor definitions.\nsensor_type: imu\ncomment: IMU\n\n"
       "# Sensor extrinsics wrt. the body-frame.\n" +
-      YamlT_BS(Pose());
+      SensorInBodyYaml(Pose());
   text += "rate_hz: " + FormatDouble(imu.rate_hz) + "\n\n# inertial sensor noise model parameters (static)\n";
   text += "gyroscope_noise_density: " + FormatDouble(n.gyro_noise_density) + "     # [ rad / s / sqrt(Hz) ]\n";
   text += "gyroscope_random_walk: " + FormatDouble(n.gyro_random_walk) + "       # [ rad / s^2 / sqrt(Hz) ]\n";

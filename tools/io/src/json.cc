@@ -50,7 +50,7 @@ void AppendDouble(double value, std::string* out) {
 void AppendNewline(int indent, int depth, std::string* out) {
   if (indent <= 0) return;
   out->push_back('\n');
-  out->append(static_cast<size_t>(indent * depth), ' ');
+  out->append(static_cast<size_t>(indent) * static_cast<size_t>(depth), ' ');
 }
 
 }  // namespace

@@ -56,7 +56,7 @@ template <typename Options>
 Status ReadFields(const YamlReader& reader, Options* options, std::vector<std::string> known) {
   Status status = Status::Ok();
   VisitFields(options, [&](const char* key, auto* field) {
-    known.push_back(key);
+    known.emplace_back(key);
     if (status.ok()) status = reader.Get(key, field);
   });
   if (!status.ok()) return status;

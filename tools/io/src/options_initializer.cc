@@ -75,11 +75,11 @@ std::vector<std::pair<const char*, std::vector<Field>>> Groups(InitializerOption
 
 Status ReadGroup(const YamlReader& reader, const std::vector<Field>& fields) {
   std::vector<std::string> known;
+  known.reserve(fields.size());
   for (const Field& f : fields) known.emplace_back(f.first);
-  const Status keys = reader.CheckKnownKeys(known);
-  if (!keys.ok()) return keys;
+  if (Status keys = reader.CheckKnownKeys(known); !keys.ok()) return keys;
   for (const Field& f : fields) {
-    const Status s = std::visit([&](auto* value) { return reader.Get(f.first, value); }, f.second);
+    Status s = std::visit([&](auto* value) { return reader.Get(f.first, value); }, f.second);
     if (!s.ok()) return s;
   }
   return Status::Ok();
@@ -90,27 +90,23 @@ Status ReadGroup(const YamlReader& reader, const std::vector<Field>& fields) {
 Status ReadInitializerOptions(const YamlReader& reader, InitializerOptions* options) {
   std::vector<std::string> known = {"extrinsic_mode", "td_mode"};
   for (const auto& [group, fields] : Groups(*options)) known.emplace_back(group);
-  const Status keys = reader.CheckKnownKeys(known);
-  if (!keys.ok()) return keys;
+  if (Status keys = reader.CheckKnownKeys(known); !keys.ok()) return keys;
   if (reader.Has("extrinsic_mode")) {
     std::string name;
-    const Status s = reader.Get("extrinsic_mode", &name);
-    if (!s.ok()) return s;
+    if (Status s = reader.Get("extrinsic_mode", &name); !s.ok()) return s;
     const StatusOr<ExtrinsicMode> mode = ExtrinsicModeFromString(name);
     if (!mode.ok()) return reader.Error("extrinsic_mode", mode.status().message());
     options->extrinsic_mode = *mode;
   }
   if (reader.Has("td_mode")) {
     std::string name;
-    const Status s = reader.Get("td_mode", &name);
-    if (!s.ok()) return s;
+    if (Status s = reader.Get("td_mode", &name); !s.ok()) return s;
     const StatusOr<TimeOffsetMode> mode = TimeOffsetModeFromString(name);
     if (!mode.ok()) return reader.Error("td_mode", mode.status().message());
     options->td_mode = *mode;
   }
   for (const auto& [group, fields] : Groups(*options)) {
-    const Status s = ReadGroup(reader.Child(group), fields);
-    if (!s.ok()) return s;
+    if (Status s = ReadGroup(reader.Child(group), fields); !s.ok()) return s;
   }
   const Status valid = options->Validate();
   if (!valid.ok()) return Status::Error(reader.source() + ": " + valid.message());

@@ -24,7 +24,7 @@ Status ReadFieldTable(const YamlReader& reader, VisitFieldsFn visit_fields, Opti
   Status status = Status::Ok();
   const auto read = [&](auto* result) {
     visit_fields(result, [&](const char* key, auto* field) {
-      known.push_back(key);
+      known.emplace_back(key);
       if (status.ok()) status = reader.Get(key, field);
     });
   };

@@ -178,8 +178,7 @@ Status ShiftCameraStamps(const std::string& in_root, const std::string& out_root
 
   TimeShiftRecord record;
   record.source_dataset = fs::absolute(in_root, error).lexically_normal().string();
-  const Status status =
-      WriteShiftedCopy(*dataset, out_mav0, record_path, &record, SecondsToNs(shift_ms * 1e-3), camera);
+  Status status = WriteShiftedCopy(*dataset, out_mav0, record_path, &record, SecondsToNs(shift_ms * 1e-3), camera);
   if (!status.ok()) {  // leave nothing half-written behind
     fs::remove_all(out_mav0, error);
     fs::remove(record_path, error);

@@ -90,8 +90,8 @@ StatusOr<YAML::Node> LoadYamlFile(const std::string& path) {
   return ParseYamlString(text.str(), path);
 }
 
-YamlReader::YamlReader(YAML::Node node, std::string source, std::string key_path)
-    : node_(std::move(node)), source_(std::move(source)), key_path_(std::move(key_path)) {}
+YamlReader::YamlReader(const YAML::Node& node, std::string source, std::string key_path)
+    : node_(node), source_(std::move(source)), key_path_(std::move(key_path)) {}
 
 bool YamlReader::Has(const std::string& key) const {
   YAML::Node key_node, value;

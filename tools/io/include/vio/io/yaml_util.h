@@ -19,7 +19,7 @@ StatusOr<YAML::Node> ParseYamlString(const std::string& text, const std::string&
 /// Typed access to a YAML mapping. Messages read "<source>:<line>: <key.path>: <what is wrong>".
 class YamlReader {
  public:
-  YamlReader(YAML::Node node, std::string source, std::string key_path = "");
+  YamlReader(const YAML::Node& node, std::string source, std::string key_path = "");
 
   bool Has(const std::string& key) const;
   /// Sub-mapping `key`; an absent key gives an empty reader (all fields keep their defaults).
