@@ -31,6 +31,9 @@ lib="$sysroot/usr/lib/aarch64-linux-gnu"
 for so in libblas.so.3 libblas.so liblapack.so.3 liblapack.so; do
   [ -e "$lib/$so" ] || ln -sf "atlas/$so" "$lib/$so"
 done
+# Ceres' exported target names BLAS and LAPACK by absolute paths, which CMake does not re-root
+# into CMAKE_SYSROOT: point them into the sysroot (idempotent: a patched path no longer matches).
+sed -i "/INTERFACE_LINK_LIBRARIES/s|;/usr/lib/aarch64-linux-gnu/|;$lib/|g" "$lib/cmake/Ceres/CeresTargets.cmake"
 launcher=()
 if command -v ccache > /dev/null; then
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
