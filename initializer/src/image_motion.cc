@@ -39,7 +39,7 @@ ImageMotion MeasureImageMotion(const TrackedFrame& older, const TrackedFrame& ne
   std::vector<Eigen::Vector2d> points, flows;
   ForEachCommonFeature(older, newer, [&](const FeatureObservation& a, const FeatureObservation& b) {
     points.push_back(a.normalized);
-    flows.push_back(b.normalized - a.normalized);
+    flows.emplace_back(b.normalized - a.normalized);
   });
   const int n = static_cast<int>(points.size());
   out.num_common = n;

@@ -35,7 +35,7 @@ struct TripletTerms {
 std::vector<Eigen::Matrix3d> BodyRotations(const InertialAlignmentInput& input) {
   std::vector<Eigen::Matrix3d> R;
   const Eigen::Matrix3d R_c_b = input.q_b_c.toRotationMatrix().transpose();
-  for (const CameraKeyframe& kf : *input.keyframes) R.push_back(kf.T_c0_c.R() * R_c_b);
+  for (const CameraKeyframe& kf : *input.keyframes) R.emplace_back(kf.T_c0_c.R() * R_c_b);
   return R;
 }
 
@@ -112,7 +112,7 @@ WeightedSolution SolveRobust(std::vector<TripletRows>& rows, const std::vector<T
     solution.x = svd.solve(b);
     // Covariance from the singular values, scaled by the a-posteriori variance factor: the nominal
     // sigmas only weigh the triplets against each other.
-    const Eigen::VectorXd s = svd.singularValues();
+    const Eigen::VectorXd& s = svd.singularValues();
     Eigen::VectorXd inv_s2 = Eigen::VectorXd::Zero(n);
     for (int i = 0; i < n; ++i) inv_s2(i) = s(i) > 1e-12 * s(0) ? 1.0 / (s(i) * s(i)) : 1e12;
     const double chi2 = (A * solution.x - b).squaredNorm();

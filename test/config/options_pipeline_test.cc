@@ -13,7 +13,7 @@ namespace {
 const std::string kShippedConfig = std::string(VIO_CONFIGS_DIR) + "/euroc_mono.yaml";
 
 std::string WriteConfig(const std::string& name, const std::string& text) {
-  const std::string path = test::MakeTempDir(name) + "/config.yaml";
+  std::string path = test::MakeTempDir(name) + "/config.yaml";
   std::ofstream(path) << text;
   return path;
 }

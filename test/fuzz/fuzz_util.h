@@ -26,7 +26,7 @@ inline const std::string& ScratchDir() {
 
 /// `ScratchDir()/relative` (its parent folders created) holding exactly the fuzzer's bytes.
 inline std::string WriteScratchFile(const std::string& relative, const uint8_t* data, size_t size) {
-  const std::string path = ScratchDir() + "/" + relative;
+  std::string path = ScratchDir() + "/" + relative;
   for (size_t slash = path.find('/', ScratchDir().size() + 1); slash != std::string::npos;
        slash = path.find('/', slash + 1)) {
     mkdir(path.substr(0, slash).c_str(), 0700);

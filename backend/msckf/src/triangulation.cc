@@ -46,7 +46,7 @@ std::optional<Eigen::Vector3d> LinearPoint(const std::vector<TriangulationView>&
 /// Anchored inverse depth (alpha, beta, rho) -> point in the anchor frame, with its Jacobian.
 Eigen::Vector3d AnchorPoint(const Eigen::Vector3d& abr, Eigen::Matrix3d* d_p_d_abr) {
   const double rho = abr.z();
-  const Eigen::Vector3d p(abr.x() / rho, abr.y() / rho, 1.0 / rho);
+  Eigen::Vector3d p(abr.x() / rho, abr.y() / rho, 1.0 / rho);
   if (d_p_d_abr != nullptr) {
     *d_p_d_abr << 1.0 / rho, 0.0, -abr.x() / (rho * rho),  //
         0.0, 1.0 / rho, -abr.y() / (rho * rho),            //

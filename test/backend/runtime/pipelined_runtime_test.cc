@@ -118,7 +118,7 @@ class PipelinedRuntimeTest : public ::testing::Test {
   }
 
   static std::unique_ptr<Runtime> MakeRuntime(const RuntimeOptions& options, Delivered* delivered,
-                                              std::function<void()> on_frame_hook = nullptr) {
+                                              const std::function<void()>& on_frame_hook = nullptr) {
     StatusOr<std::unique_ptr<Runtime>> runtime = Runtime::Create(LagOptions(), Sensors(), options);
     CHECK(runtime.ok()) << runtime.status().message();
     RuntimeCallbacks callbacks;

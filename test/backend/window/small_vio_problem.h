@@ -51,7 +51,7 @@ class SmallVioProblem {
       }
       poses_.push_back(ToPoseBlock(Pose(state.q_w_b, state.p_w_b)));
       speed_bias_.push_back(MakeSpeedBias(state.v_w_b, bg_, ba_));
-      angular_rates_.push_back(GyroAt(samples, t) - bg_);
+      angular_rates_.emplace_back(GyroAt(samples, t) - bg_);
     }
     // Camera looking along body x.
     Eigen::Matrix3d R_b_c;
