@@ -2,6 +2,9 @@
 # cross_build_arm64.sh [TARGET] : cross-builds the libraries and the test suite for aarch64 into
 # ./build-arm64 and runs the tests under qemu-aarch64-static. TARGET (a build target, default all)
 # narrows the build, e.g. sanitize_subset; then only the tests it built run (ctest -L sanitize).
+# Under qemu a test runs 10-50x slower than natively, so the whole suite takes hours on 2 cores.
+# VIO_ARM64_SKIP_NATIVE_S=S leaves out the tests that took S seconds or more in the native build's
+# last ctest run (build/Testing/Temporary/CTestCostData.txt; run ctest in build/ first) and names them.
 #
 # Debian's multiarch route (dpkg --add-architecture arm64; apt-get install libceres-dev:arm64 ...)
 # conflicts on bookworm: apt wants to remove the amd64 libopencv-dev, libceres-dev, glog and gflags
@@ -44,6 +47,15 @@ cmake --build build-arm64 --parallel "${VIO_ARM64_JOBS:-$(nproc)}" --target "$ta
 labels=()
 [ "$target" = all ] || labels=(-L sanitize)
 not_under_qemu='^(vio_run_end_to_end|vio_run_determinism|vio_faults_end_to_end|vio_batch_end_to_end|vio_mavlink_loopback|vio_eval_cli_reference_rmse|install_and_find_package)$'
+skip_native_s="${VIO_ARM64_SKIP_NATIVE_S:-}"
+if [ -n "$skip_native_s" ]; then
+  costs=build/Testing/Temporary/CTestCostData.txt
+  [ -f "$costs" ] || { echo "cross_build_arm64: VIO_ARM64_SKIP_NATIVE_S needs $costs (run ctest in build/)" >&2; exit 2; }
+  slow=$(awk -v s="$skip_native_s" 'NF == 3 && $3 + 0 >= s { print $1 }' "$costs" | sort -u)
+  echo "cross_build_arm64: left out, >= ${skip_native_s} s natively ($(echo "$slow" | grep -c .) tests):" $slow
+  # ctest -E takes one regex: the script-driven tests and the slow ones, names escaped.
+  not_under_qemu="${not_under_qemu%)\$}|$(echo "$slow" | sed 's/[][\.*^$()+?{}|/]/\\&/g' | paste -sd '|'))\$"
+fi
 start=$(date +%s)
 ctest --test-dir build-arm64 "${labels[@]}" -E "$not_under_qemu" --output-on-failure --parallel "$(nproc)" \
   --timeout 1800 || status=$?
