@@ -103,7 +103,7 @@ initializer:
     max_translation_change_m: 0.02
     max_td_change_s: 0.001
     max_scale_change_relative: 0.02
-    max_data_time_s: 0.0           # give up after this much data (<= 0: never)
+    max_data_time_s: 0.0           # give up after this much data since the first or the last static frame (<= 0: never)
   static_start:
     enabled: true
     window_s: 1.0                  # stillness judged over this much data

@@ -95,9 +95,11 @@ Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
   last_frame_t_ = frame.t;
   if (done()) return Status::Ok();
   if (!first_frame_t_) first_frame_t_ = frame.t;
+  if (!trying_since_t_) trying_since_t_ = frame.t;
   result_.data_time_s = frame.t - *first_frame_t_;
 
   if (UpdateStatic(frame, imu)) {
+    trying_since_t_ = frame.t;
     // Nothing to learn from a still window but the priors: start the window at the latest frame.
     window_.assign(1, frame);
     previous_.reset();
@@ -125,11 +127,11 @@ Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
           std::to_string(window_.size()) + " of " + std::to_string(options_.keyframes.min_keyframes) + " keyframes";
     }
   }
-  if (!done() && options_.convergence.max_data_time_s > 0.0 &&
-      result_.data_time_s > options_.convergence.max_data_time_s) {
+  const double trying_s = frame.t - *trying_since_t_;
+  if (!done() && options_.convergence.max_data_time_s > 0.0 && trying_s > options_.convergence.max_data_time_s) {
     result_.status = InitStatus::kFailed;
-    result_.message = "timed out after " + std::to_string(result_.data_time_s) +
-                      " s; last reason: " + ToString(result_.reason) +
+    result_.message = "timed out after " + std::to_string(trying_s) +
+                      " s of data since the first or the last static frame; last reason: " + ToString(result_.reason) +
                       (result_.message.empty() ? "" : " (" + result_.message + ")");
     result_.reason = InitFailure::kTimedOut;
   }

@@ -148,7 +148,9 @@ TEST(StaticStart, PadThenFlightUsesTheStaticPeriodAndInitializes) {
   std::unique_ptr<CameraModel> camera = std::move(cam.MakeModel()).value();
   const InitializerSensors sensors = test::SimSensors(seq);
   InitializerOptions options;
-  options.convergence.max_data_time_s = kStillS + kRampS + kFlightS;
+  // Less than the data it takes (it succeeds after 8.4 s, 5.4 s after the pad): the pad does not
+  // count against the timeout, which runs from the last static frame.
+  options.convergence.max_data_time_s = 6.0;
   StatusOr<Initializer> init = Initializer::Create(options, sensors);
   ASSERT_TRUE(init.ok()) << init.status().message();
 

@@ -131,6 +131,8 @@ class Initializer {
   std::vector<TrackedFrame> window_;
   std::deque<TrackedFrame> recent_frames_;  ///< Frames within the static window.
   std::optional<double> first_frame_t_;
+  /// Where ConvergenceOptions::max_data_time_s counts from: the first frame, then each static one.
+  std::optional<double> trying_since_t_;
   std::optional<double> last_frame_t_;
   // Running sums over the current static period.
   Eigen::Vector3d static_gyro_sum_ = Eigen::Vector3d::Zero();

@@ -147,8 +147,9 @@ struct ConvergenceOptions {
   double max_translation_change_m = 0.02;
   double max_td_change_s = 1e-3;
   double max_scale_change_relative = 0.02;
-  /// Data time after the first frame (seconds) after which the initializer gives up (status
-  /// kFailed) instead of waiting for more excitation; <= 0 waits forever.
+  /// Data time (seconds) of trying after which the initializer gives up (status kFailed) instead of
+  /// waiting for more excitation, counted from the first frame or the last static one: standing on
+  /// the pad longer than this does not fail the take-off; <= 0 waits forever.
   double max_data_time_s = 0.0;
 
   Status Validate() const;
