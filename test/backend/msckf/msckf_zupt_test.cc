@@ -230,13 +230,22 @@ TEST(MsckfZupt, StandstillFailsWithoutTheUpdateAndTracksWithIt) {
   EXPECT_LT(max_speed_still, 0.02) << "m/s while standing still";
   EXPECT_LE(max_clones_still, MsckfOptions().max_clones + 1);
   EXPECT_LT(max_position_error, 0.15) << "m over the whole run";
-  // Still: the position holds (drift over the last 4 s under 1 cm).
+  // Still: the position error against the truth does not grow. (The estimate itself may move: the
+  // updates correct the position through its correlation with the velocity. On aarch64, whose
+  // floating point differs, the error is 3.7 cm at the start of the standstill and the updates bring
+  // it to 1.2 cm, a 2.6 cm move; on x86-64 it goes from 0.7 cm to 0.7 cm, at most 1.2 cm.)
   const MsckfSnapshot* at_still = nullptr;
+  double max_error_still = 0.0;
+  auto position_error = [&f](const MsckfSnapshot& s) {
+    return (s.T_w_b.p() - f.sequence.trajectory->Evaluate(s.t_imu).T_w_b.p()).norm();
+  };
   for (const MsckfSnapshot& s : with.snapshots) {
-    if (at_still == nullptr && s.t_imu > kStill + 0.5) at_still = &s;
+    if (s.t_imu <= kStill + 0.5) continue;
+    if (at_still == nullptr) at_still = &s;
+    max_error_still = std::max(max_error_still, position_error(s));
   }
   ASSERT_NE(at_still, nullptr);
-  EXPECT_LT((last.T_w_b.p() - at_still->T_w_b.p()).norm(), 0.01);
+  EXPECT_LT(max_error_still, position_error(*at_still) + 0.01);
   std::printf(
       "standstill: %d zero-velocity updates, max |v| %.4f m/s, max position error %.3f m, "
       "without: failed at %.2f s\n",

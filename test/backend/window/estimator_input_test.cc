@@ -236,7 +236,8 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
 
   // A featureless frame and three dropped frames change the estimate 20 frames later by little
   // against an undisturbed run, and cost no accuracy. Measured: the runs differ by 0.038 m, their
-  // position errors are 0.095 m (reference) and 0.077 m (disturbed).
+  // position errors are 0.095 m (reference) and 0.077 m (disturbed) on x86-64, 0.049 m and 0.033 m
+  // on aarch64.
   const EstimatorFrameOutput reference = RunWithDisruptions(options_, /*empty=*/0, {}, i + 25);
   const EstimatorFrameOutput disturbed = RunWithDisruptions(options_, i, {i + 2, i + 3, i + 4}, i + 25);
   ASSERT_EQ(disturbed.t_cam, reference.t_cam);
@@ -245,7 +246,10 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
     return (o.T_w_b.p() - data().sequence.trajectory->Evaluate(o.t_imu).T_w_b.p()).norm();
   };
   EXPECT_LT(position_error(disturbed), position_error(reference) + 0.03);
-  EXPECT_LT(std::abs(disturbed.camera0().td - reference.camera0().td), 2e-3);
+  // td is still converging here (handed over 20 ms off): the undisturbed run ends 11.4 ms off on
+  // x86-64 and 0.6 ms off on aarch64 (fused multiply-adds), so only its accuracy is compared.
+  const double td_true = data().sequence.truth.cameras[0].td;
+  EXPECT_LT(std::abs(disturbed.camera0().td - td_true), std::abs(reference.camera0().td - td_true) + 5e-3);
 }
 
 TEST_F(EstimatorInputTest, FrameAheadOfTheImuIsUnavailableAndChangesNothing) {
@@ -350,7 +354,9 @@ TEST(EstimatorFailure, BiasAndJumpBoundsFailWithTheirReason) {
 
 TEST_F(EstimatorInputTest, PropagatedStateFollowsTheImu) {
   size_t i = StartAt(1.0, ExactCalibration());
-  FeedFrames(i, 10);
+  FeedFrames(i, 9);
+  const StatusOr<EstimatorFrameOutput> newest = Feed(data().frames[i + 9]);
+  ASSERT_TRUE(newest.ok()) << newest.status().message();
   i += 10;
   // Half a frame period of IMU beyond the newest state.
   FeedImuUntil(estimator_->RequiredImuTime(0, data().frames[i].t) - 0.025);
@@ -358,9 +364,19 @@ TEST_F(EstimatorInputTest, PropagatedStateFollowsTheImu) {
   const PropagatedState& p = *estimator_->propagated();
   EXPECT_DOUBLE_EQ(p.t_imu, data().imu[next_imu_ - 1].t);
   const sim::TrajectoryState truth = data().sequence.trajectory->Evaluate(p.t_imu);
-  EXPECT_LT((p.state.p_w_b - truth.T_w_b.p()).norm(), 0.05);
-  EXPECT_LT((p.state.v_w_b - truth.v_w_b).norm(), 0.1);
-  EXPECT_LT(so3::AngularDistance(p.state.q_w_b, truth.T_w_b.q()), 0.01);
+  const sim::TrajectoryState truth_newest = data().sequence.trajectory->Evaluate(newest->t_imu);
+  const double position_error = (p.state.p_w_b - truth.T_w_b.p()).norm();
+  const double velocity_error = (p.state.v_w_b - truth.v_w_b).norm();
+  const double rotation_error = so3::AngularDistance(p.state.q_w_b, truth.T_w_b.q());
+  // Propagating 25 ms adds little to the newest state's own error. That error itself depends on the
+  // platform's floating point on this short, weakly exciting circle (rotation 0.16 deg on x86-64,
+  // 0.93 deg on aarch64, whose compiler fuses multiply-adds), so it is bounded only loosely.
+  EXPECT_LT(position_error, (newest->T_w_b.p() - truth_newest.T_w_b.p()).norm() + 0.005);
+  EXPECT_LT(velocity_error, (newest->v_w_b - truth_newest.v_w_b).norm() + 0.02);
+  EXPECT_LT(rotation_error, so3::AngularDistance(newest->T_w_b.q(), truth_newest.T_w_b.q()) + 1e-3);
+  EXPECT_LT(position_error, 0.05);
+  EXPECT_LT(velocity_error, 0.1);
+  EXPECT_LT(rotation_error, 0.03);
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 #include "vio/backend/linear_prior.h"
 #include "vio/backend/marginalization_factor.h"
 #include "vio/backend/pose_manifold.h"
+#include "vio/core/so3.h"
 
 namespace vio {
 namespace {
@@ -89,10 +90,14 @@ TEST(Marginalization, LinearChainMarginalizedAwayFromOptimumMatchesFullSolve) {
   constexpr int kBlocks = 6;
   std::vector<Eigen::Vector3d> full(kBlocks), reduced(kBlocks);
   for (int i = 0; i < kBlocks; ++i) full[i] = reduced[i] = RandomVector(rng, 5.0);
-  auto random_matrix = [&rng]() {
-    Eigen::Matrix3d A;
-    for (int c = 0; c < 3; ++c) A.col(c) = RandomVector(rng, 1.0);
-    return A;
+  // Well-conditioned factors (a rotation times singular values in [0.5, 2]): the solves are then
+  // accurate to ~1e-13 on any platform, so the 1e-9 bound below measures the prior alone. (Raw random
+  // matrices made the chain ill-conditioned enough that the solve itself differed by 5e-9 with
+  // aarch64's fused multiply-adds and by 4e-6 with clang -O1.)
+  std::uniform_real_distribution<double> singular_value(0.5, 2.0);
+  auto random_matrix = [&rng, &singular_value]() {
+    const Eigen::Vector3d s(singular_value(rng), singular_value(rng), singular_value(rng));
+    return Eigen::Matrix3d(so3::Exp(RandomVector(rng, 2.0)) * s.asDiagonal());
   };
   std::vector<std::vector<Eigen::Matrix3d>> As;
   std::vector<Eigen::Vector3d> cs;
