@@ -222,7 +222,8 @@ TEST(CameraTest, JacobiansMatchNumericDifferentiation) {
       if (i < 5) {
         p_c = Eigen::Vector3d(1e-9 * i, -2e-9 * i, z);  // on and next to the optical axis
       } else {
-        p_c = Eigen::Vector3d(0.9 * z * unit(rng), 0.6 * z * unit(rng), z);
+        const double y = 0.6 * z * unit(rng);  // drawn before x: see test/draw.h
+        p_c = Eigen::Vector3d(0.9 * z * unit(rng), y, z);
       }
       Eigen::Vector2d uv;
       CameraModel::Jacobian2x3 d_point;

@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "core/numeric_diff.h"
+#include "draw.h"
 #include "vio/core/so3.h"
 
 namespace vio {
@@ -31,7 +32,7 @@ class Se3Test : public ::testing::Test {
  protected:
   Eigen::Vector3d RandomAxis() {
     std::normal_distribution<double> normal;
-    return Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)).normalized();
+    return test::DrawVector<3>(normal, rng_).normalized();
   }
   Vector6d RandomTangent(double theta) {
     std::uniform_real_distribution<double> uniform(-2.0, 2.0);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/numeric_diff.h"
+#include "draw.h"
 
 namespace vio {
 namespace {
@@ -26,7 +27,7 @@ class So3Test : public ::testing::Test {
  protected:
   Eigen::Vector3d RandomAxis() {
     std::normal_distribution<double> normal;
-    return Eigen::Vector3d(normal(rng_), normal(rng_), normal(rng_)).normalized();
+    return test::DrawVector<3>(normal, rng_).normalized();
   }
   Eigen::Quaterniond RandomRotation() {
     std::uniform_real_distribution<double> angle(0.0, kPi);

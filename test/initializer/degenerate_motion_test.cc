@@ -313,8 +313,8 @@ MotionSpec HoveringSpec() {
 // fits the motion field and removes the part the noise explains (MeasureImageMotion), so the
 // hovering platform counts as still, as it does under tracker-like noise: the jitter itself only
 // reaches the threshold on a few frames, which restart the static period. Such a frame is not a
-// take-off: the timeout counts from the last static frame (on aarch64 one came at 10.0 s, the
-// timeout, and failed the run while the timeout counted from the first frame).
+// take-off: the timeout counts from the last static frame (in another noise draw one came at
+// 10.0 s, the timeout, and failed the run while the timeout counted from the first frame).
 void ExpectHoveringWaitsForMotion(const char* name, double pixel_noise_sigma) {
   const sim::SimulatedSequence seq = SimulateSpec(HoveringSpec(), 35, pixel_noise_sigma);
   const RunOutcome run = RunInitializer(seq);

@@ -53,7 +53,8 @@ TEST(Csv, FormatDoubleRoundTripsExactly) {
   std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
   std::uniform_int_distribution<int> exponent(-300, 300);
   for (int i = 0; i < 1000; ++i) {
-    const double value = std::ldexp(mantissa(rng), exponent(rng));
+    const int e = exponent(rng);  // drawn first, each draw its own statement (see test/draw.h)
+    const double value = std::ldexp(mantissa(rng), e);
     double back = 0;
     ASSERT_TRUE(ParseDouble(FormatDouble(value), &back)) << FormatDouble(value);
     EXPECT_EQ(back, value);

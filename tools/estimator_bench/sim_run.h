@@ -99,7 +99,11 @@ inline InitEstimate TruthHandoff(const sim::SimulatedSequence& seq, const std::v
     e.keyframes.push_back(KeyframeState{frames[i].t, s.T_w_b, s.v_w_b});
     for (const FeatureObservation& f : frames[i].features) {
       if (e.points_w.count(f.id)) continue;
-      const Eigen::Vector3d noise(normal(rng), normal(rng), normal(rng));
+      // Drawn z, y, x, each in its own statement: the order of function arguments is unspecified
+      // (x86-64 GCC's right-to-left order is kept; see vio::sim::internal::Random::Normal3).
+      const double nz = normal(rng);
+      const double ny = normal(rng);
+      const Eigen::Vector3d noise(normal(rng), ny, nz);
       e.points_w[f.id] = seq.landmarks[f.id].p_w + o.point_noise_m * noise;
     }
   }

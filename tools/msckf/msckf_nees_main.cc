@@ -49,9 +49,14 @@ constexpr double kTdSigma = 0.002;             // s
 constexpr double kTrueTd = 0.03;               // s
 constexpr double kNeesProbability = 0.95;
 
+/// Drawn z, y, x, each in its own statement, here and below: the order of function arguments is
+/// unspecified (x86-64 GCC's right-to-left order is kept, with which the README's figures were made).
 Eigen::Vector3d Draw(std::mt19937_64* rng, double sigma) {
   std::normal_distribution<double> n(0.0, sigma);
-  return Eigen::Vector3d(n(*rng), n(*rng), n(*rng));
+  const double z = n(*rng);
+  const double y = n(*rng);
+  const double x = n(*rng);
+  return Eigen::Vector3d(x, y, z);
 }
 
 /// The truth hand-off with errors drawn from its reported covariance.
@@ -66,8 +71,9 @@ InitEstimate DrawHandoff(const sim::SimulatedSequence& seq, const std::vector<Tr
   std::mt19937_64 rng(seed * 7919 + 17);
   std::normal_distribution<double> n(0.0, 1.0);
   const double rot_sigma = kExtrinsicRotSigmaDeg * M_PI / 180.0;
-  e.T_b_c =
-      Pose(e.T_b_c.q() * so3::ExpQuaternion(Draw(&rng, rot_sigma)), e.T_b_c.p() + Draw(&rng, kExtrinsicTransSigma));
+  const Eigen::Vector3d dp_b_c = Draw(&rng, kExtrinsicTransSigma);
+  const Eigen::Vector3d dtheta_b_c = Draw(&rng, rot_sigma);
+  e.T_b_c = Pose(e.T_b_c.q() * so3::ExpQuaternion(dtheta_b_c), e.T_b_c.p() + dp_b_c);
   e.R_b_c_covariance = Eigen::Matrix3d::Identity() * rot_sigma * rot_sigma;
   e.p_b_c_covariance = Eigen::Matrix3d::Identity() * kExtrinsicTransSigma * kExtrinsicTransSigma;
   // The keyframes were taken at the true td; the drawn td moves only the filter's clock guess.
@@ -78,7 +84,8 @@ InitEstimate DrawHandoff(const sim::SimulatedSequence& seq, const std::vector<Tr
   e.bg_covariance = Eigen::Matrix3d::Identity() * kGyroBiasSigma * kGyroBiasSigma;
   e.ba_covariance = Eigen::Matrix3d::Identity() * kAccelBiasSigma * kAccelBiasSigma;
   const double tilt = kTiltSigmaDeg * M_PI / 180.0;
-  const Eigen::Vector3d tilt_error(tilt * n(rng), tilt * n(rng), 0.0);
+  const double tilt_y = tilt * n(rng);
+  const Eigen::Vector3d tilt_error(tilt * n(rng), tilt_y, 0.0);
   const Eigen::Vector3d v_error = Draw(&rng, kVelocitySigma);
   for (KeyframeState& kf : e.keyframes) {
     kf.T_w_b = Pose(so3::ExpQuaternion(tilt_error) * kf.T_w_b.q(), kf.T_w_b.p());

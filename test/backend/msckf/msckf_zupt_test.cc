@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "draw.h"
 #include "msckf_fixture.h"
 #include "vio/core/so3.h"
 #include "vio/msckf/msckf.h"
@@ -35,7 +36,7 @@ ImuState Perturbed(const ImuState& x, const Eigen::Matrix<double, kImuDim, 1>& d
 TEST(MsckfZupt, JacobianMatchesNumericDifferentiation) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> normal(0.0, 1.0);
-  auto random3 = [&](double scale) { return Eigen::Vector3d(normal(rng), normal(rng), normal(rng)) * scale; };
+  auto random3 = [&](double scale) { return test::DrawVector<3>(normal, rng) * scale; };
   for (int trial = 0; trial < 5; ++trial) {
     ImuState x;
     x.q_w_b = so3::ExpQuaternion(random3(1.0));
@@ -231,9 +232,9 @@ TEST(MsckfZupt, StandstillFailsWithoutTheUpdateAndTracksWithIt) {
   EXPECT_LE(max_clones_still, MsckfOptions().max_clones + 1);
   EXPECT_LT(max_position_error, 0.15) << "m over the whole run";
   // Still: the position error against the truth does not grow. (The estimate itself may move: the
-  // updates correct the position through its correlation with the velocity. On aarch64, whose
-  // floating point differs, the error is 3.7 cm at the start of the standstill and the updates bring
-  // it to 1.2 cm, a 2.6 cm move; on x86-64 it goes from 0.7 cm to 0.7 cm, at most 1.2 cm.)
+  // updates correct the position through its correlation with the velocity. Here the error goes from
+  // 0.7 cm to 0.7 cm, at most 1.2 cm; in another noise draw it is 3.7 cm at the start of the
+  // standstill and the updates bring it to 1.2 cm, a 2.6 cm move.)
   const MsckfSnapshot* at_still = nullptr;
   double max_error_still = 0.0;
   auto position_error = [&f](const MsckfSnapshot& s) {

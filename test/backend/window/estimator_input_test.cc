@@ -236,8 +236,8 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
 
   // A featureless frame and three dropped frames change the estimate 20 frames later by little
   // against an undisturbed run, and cost no accuracy. Measured: the runs differ by 0.038 m, their
-  // position errors are 0.095 m (reference) and 0.077 m (disturbed) on x86-64, 0.049 m and 0.033 m
-  // on aarch64.
+  // position errors are 0.095 m (reference) and 0.077 m (disturbed); 0.049 m and 0.033 m in
+  // another noise draw.
   const EstimatorFrameOutput reference = RunWithDisruptions(options_, /*empty=*/0, {}, i + 25);
   const EstimatorFrameOutput disturbed = RunWithDisruptions(options_, i, {i + 2, i + 3, i + 4}, i + 25);
   ASSERT_EQ(disturbed.t_cam, reference.t_cam);
@@ -246,8 +246,8 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
     return (o.T_w_b.p() - data().sequence.trajectory->Evaluate(o.t_imu).T_w_b.p()).norm();
   };
   EXPECT_LT(position_error(disturbed), position_error(reference) + 0.03);
-  // td is still converging here (handed over 20 ms off): the undisturbed run ends 11.4 ms off on
-  // x86-64 and 0.6 ms off on aarch64 (fused multiply-adds), so only its accuracy is compared.
+  // td is still converging here (handed over 20 ms off): the undisturbed run ends 11.4 ms off here
+  // and 0.6 ms off in another noise draw, so only its accuracy is compared.
   const double td_true = data().sequence.truth.cameras[0].td;
   EXPECT_LT(std::abs(disturbed.camera0().td - td_true), std::abs(reference.camera0().td - td_true) + 5e-3);
 }
@@ -368,9 +368,9 @@ TEST_F(EstimatorInputTest, PropagatedStateFollowsTheImu) {
   const double position_error = (p.state.p_w_b - truth.T_w_b.p()).norm();
   const double velocity_error = (p.state.v_w_b - truth.v_w_b).norm();
   const double rotation_error = so3::AngularDistance(p.state.q_w_b, truth.T_w_b.q());
-  // Propagating 25 ms adds little to the newest state's own error. That error itself depends on the
-  // platform's floating point on this short, weakly exciting circle (rotation 0.16 deg on x86-64,
-  // 0.93 deg on aarch64, whose compiler fuses multiply-adds), so it is bounded only loosely.
+  // Propagating 25 ms adds little to the newest state's own error. That error itself varies with the
+  // noise draw on this short, weakly exciting circle (rotation 0.16 deg here, 0.93 deg in the draw
+  // aarch64 made before the simulator's draws were sequenced), so it is bounded only loosely.
   EXPECT_LT(position_error, (newest->T_w_b.p() - truth_newest.T_w_b.p()).norm() + 0.005);
   EXPECT_LT(velocity_error, (newest->v_w_b - truth_newest.v_w_b).norm() + 0.02);
   EXPECT_LT(rotation_error, so3::AngularDistance(newest->T_w_b.q(), truth_newest.T_w_b.q()) + 1e-3);

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "draw.h"
 #include "vio/backend/parameter_blocks.h"
 #include "vio/backend/reprojection_factor_imu_interp.h"
 #include "vio/core/imu.h"
@@ -20,7 +21,7 @@ namespace vio::test {
 
 inline Eigen::Vector3d RandomVector(std::mt19937& rng, double sigma) {
   std::normal_distribution<double> normal(0.0, sigma);
-  return Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+  return test::DrawVector<3>(normal, rng);
 }
 
 inline Pose RandomPose(std::mt19937& rng, double rotation_sigma, double position_sigma) {

@@ -13,6 +13,7 @@
 #include <ceres/rotation.h>
 #include <gtest/gtest.h>
 
+#include "draw.h"
 #include "factor_test_util.h"
 #include "jacobian_check.h"
 #include "small_vio_problem.h"
@@ -91,12 +92,12 @@ TEST(Marginalization, LinearChainMarginalizedAwayFromOptimumMatchesFullSolve) {
   std::vector<Eigen::Vector3d> full(kBlocks), reduced(kBlocks);
   for (int i = 0; i < kBlocks; ++i) full[i] = reduced[i] = RandomVector(rng, 5.0);
   // Well-conditioned factors (a rotation times singular values in [0.5, 2]): the solves are then
-  // accurate to ~1e-13 on any platform, so the 1e-9 bound below measures the prior alone. (Raw random
-  // matrices made the chain ill-conditioned enough that the solve itself differed by 5e-9 with
-  // aarch64's fused multiply-adds and by 4e-6 with clang -O1.)
+  // accurate to ~1e-13 for any draw, so the 1e-9 bound below measures the prior alone. (With raw
+  // random matrices some draws made the chain ill-conditioned: the ones clang and aarch64 GCC made,
+  // before test::DrawVector fixed the order of the draws, left the solve itself 4e-6 and 5e-9 off.)
   std::uniform_real_distribution<double> singular_value(0.5, 2.0);
   auto random_matrix = [&rng, &singular_value]() {
-    const Eigen::Vector3d s(singular_value(rng), singular_value(rng), singular_value(rng));
+    const Eigen::Vector3d s = test::DrawVector<3>(singular_value, rng);
     return Eigen::Matrix3d(so3::Exp(RandomVector(rng, 2.0)) * s.asDiagonal());
   };
   std::vector<std::vector<Eigen::Matrix3d>> As;

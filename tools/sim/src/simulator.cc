@@ -125,7 +125,7 @@ class ImuErrorModel {
   }
 
  private:
-  Eigen::Vector3d Normal3() { return Eigen::Vector3d(rng_.Normal(), rng_.Normal(), rng_.Normal()); }
+  Eigen::Vector3d Normal3() { return rng_.Normal3(); }
   /// Sum over the modes (gyro, accel); every resonator is stepped.
   std::pair<Eigen::Vector3d, Eigen::Vector3d> NextVibration() {
     Eigen::Vector3d gyro = Eigen::Vector3d::Zero(), accel = Eigen::Vector3d::Zero();
@@ -155,7 +155,7 @@ ImuStream SimulateImu(const ImuSimOptions& options, const Trajectory& trajectory
   const double accel_sigma = options.add_noise ? noise.AccelSampleSigma(dt) : 0.0;
   const double gyro_step = options.add_bias_random_walk ? noise.GyroBiasStepSigma(dt) : 0.0;
   const double accel_step = options.add_bias_random_walk ? noise.AccelBiasStepSigma(dt) : 0.0;
-  auto normal3 = [&rng]() { return Eigen::Vector3d(rng.Normal(), rng.Normal(), rng.Normal()); };
+  auto normal3 = [&rng]() { return rng.Normal3(); };
   ImuErrorModel errors(options, seed);
   const bool add_errors = errors.enabled();
 
@@ -239,7 +239,10 @@ void SampleLandmarks(const Scene& scene, const FeatureOptions& options, uint64_t
       Landmark l;
       l.id = static_cast<int64_t>(landmarks->size());
       l.face = f;
-      l.p_w = scene.FacePoint(f, rng.Uniform() * face.size_a, rng.Uniform() * face.size_b);
+      // Drawn b first, each in its own statement (see Random::Normal3).
+      const double b = rng.Uniform() * face.size_b;
+      const double a = rng.Uniform() * face.size_a;
+      l.p_w = scene.FacePoint(f, a, b);
       landmarks->push_back(l);
     }
   }
@@ -264,7 +267,7 @@ void Observe(const CameraModel& model, const FeatureOptions& options, const std:
     FeatureObservation obs;
     obs.landmark_id = id;
     obs.uv_ideal = uv;
-    obs.uv_noisy = uv + options.pixel_noise_sigma * Eigen::Vector2d(rng.Normal(), rng.Normal());
+    obs.uv_noisy = uv + options.pixel_noise_sigma * rng.Normal2();
     frame->obs.push_back(obs);
   }
 }
