@@ -140,6 +140,16 @@ class PipelinedRuntimeTest : public ::testing::Test {
     }
   }
 
+  /// A runtime with `options` started, given every measurement (the IMU gap left out when
+  /// `with_gap`) and stopped: its outputs are all in `delivered`.
+  static std::unique_ptr<Runtime> RunToEnd(const RuntimeOptions& options, bool with_gap, Delivered* delivered) {
+    std::unique_ptr<Runtime> runtime = MakeRuntime(options, delivered);
+    CHECK(runtime->Start().ok());
+    PushAll(runtime.get(), with_gap);
+    runtime->Stop();
+    return runtime;
+  }
+
   static sim::SimulatedSequence* sequence_;
   static std::vector<Measurement>* measurements_;
   /// RunPipeline(LagOptions(), no gap).
@@ -163,10 +173,7 @@ TEST_F(PipelinedRuntimeTest, TwoThreadsGiveTheOneThreadOutputsBitForBit) {
   EXPECT_EQ(Count(reference, PipelineStage::kRejected), 0);
 
   Delivered delivered;
-  std::unique_ptr<Runtime> runtime = MakeRuntime(TwoThreads(), &delivered);
-  ASSERT_TRUE(runtime->Start().ok());
-  PushAll(runtime.get(), false);
-  runtime->Stop();
+  const std::unique_ptr<Runtime> runtime = RunToEnd(TwoThreads(), false, &delivered);
   ExpectIdentical(reference, delivered);
 
   const RuntimeHealth h = runtime->health();
@@ -200,10 +207,7 @@ TEST_F(PipelinedRuntimeTest, OneThreadRuntimeWithTheLagIsThePipelineWithItsOwnSt
   RuntimeOptions one = TwoThreads();
   one.pipeline_threads = 1;
   Delivered delivered;
-  std::unique_ptr<Runtime> runtime = MakeRuntime(one, &delivered);
-  ASSERT_TRUE(runtime->Start().ok());
-  PushAll(runtime.get(), false);
-  runtime->Stop();
+  const std::unique_ptr<Runtime> runtime = RunToEnd(one, false, &delivered);
   ExpectIdentical(reference, delivered);
 }
 
@@ -215,10 +219,7 @@ TEST_F(PipelinedRuntimeTest, AResetGivesTheSameOutputsInBothRunners) {
   ASSERT_GT(Count(reference, PipelineStage::kTracking), 10);
 
   Delivered delivered;
-  std::unique_ptr<Runtime> runtime = MakeRuntime(TwoThreads(), &delivered);
-  ASSERT_TRUE(runtime->Start().ok());
-  PushAll(runtime.get(), true);
-  runtime->Stop();
+  const std::unique_ptr<Runtime> runtime = RunToEnd(TwoThreads(), true, &delivered);
   ExpectIdentical(reference, delivered);
   EXPECT_EQ(runtime->health().counters.resets, Count(reference, PipelineStage::kReset));
 }
