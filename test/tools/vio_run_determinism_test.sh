@@ -6,8 +6,9 @@
 # vs decoding on the pipeline's thread) and the heap layout (malloc's mmap threshold). CONFIG has no
 # wall-clock cap on the solver, so the machine's load cannot change the result either. The
 # trajectories and calibrations must be byte-identical. Then the staged frontend: one thread with
-# --frontend_prediction_lag 1 against two threads (--pipeline_threads 2: the frontend of frame k+1
-# on its own thread while the estimator takes frame k), likewise byte-identical.
+# --frontend_prediction_lag 3 against two threads (--pipeline_threads 2, which sets lag 3: the
+# frontends of frames k+1 .. k+3 on their own thread while the estimator takes frame k), likewise
+# byte-identical.
 set -euo pipefail
 sim=$1 run=$2 scenario=$3 config=$4
 work=$(mktemp -d "${TMPDIR:-/tmp}/vio_run_determinism.XXXXXX")
@@ -26,7 +27,7 @@ for file in trajectory.csv trajectory.tum calibration.csv; do
   cmp "$work/a/$file" "$work/b/$file" || { echo "$file differs between the two runs"; exit 1; }
 done
 GLIBC_TUNABLES=glibc.malloc.mmap_threshold=65536 "$run" --dataset "$work/sequence" --out "$work/c" \
-  --config "$config" --prefetch_images 0 --frontend_prediction_lag 1 > /dev/null 2> "$work/c.log" ||
+  --config "$config" --prefetch_images 0 --frontend_prediction_lag 3 > /dev/null 2> "$work/c.log" ||
   { tail -n 40 "$work/c.log"; exit 1; }
 GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 "$run" --dataset "$work/sequence" --out "$work/d" \
   --config "$config" --prefetch_images 4 --pipeline_threads 2 > /dev/null 2> "$work/d.log" ||
@@ -34,6 +35,6 @@ GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 "$run" --dataset "$work/sequence
 staged=$(($(wc -l < "$work/c/trajectory.tum") - 1))
 [ "$staged" -gt 50 ] || { echo "only $staged estimates with the lag: nothing to compare"; exit 1; }
 for file in trajectory.csv trajectory.tum calibration.csv; do
-  cmp "$work/c/$file" "$work/d/$file" || { echo "$file differs between one thread and two (lag 1)"; exit 1; }
+  cmp "$work/c/$file" "$work/d/$file" || { echo "$file differs between one thread and two (lag 3)"; exit 1; }
 done
 echo "$tracked estimates, trajectory and calibration byte-identical; with the lag, one thread and two too"

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # Two-core benchmark (issue 15): vio_run on one core (taskset -c CPU0, --pipeline_threads 1, the
-# one-core figure), on one core with the staged frontend (--frontend_prediction_lag 1) and on two
-# cores (taskset -c CPU0,CPU1, --pipeline_threads 2: the frontend of frame k+1 on its own thread
-# while the estimator takes frame k), PNG decoding on the replay's thread in all (--prefetch_images
+# one-core figure), on one core with the staged frontend (--frontend_prediction_lag LAG) and on two
+# cores (taskset -c CPU0,CPU1, --pipeline_threads 2 with the same lag: the frontends of frames
+# k+1 .. k+LAG on their own thread while the estimator takes frame k), PNG decoding on the replay's thread in all (--prefetch_images
 # 0). Prints per run the throughput (frames per wall second over the whole run, data seconds per
 # wall second), the image-in to pose-out latency (median, p99), ATE and td error, the medians of the
 # frontend's and the estimator's processor time per frame (timing.csv), the load average before and
 # after; then the two-core / one-core throughput ratio, and whether the two-thread trajectory is
-# byte-identical to the one-thread lag-1 one (it must be). These runs replay as fast as the
+# byte-identical to the one-thread one with the lag (it must be). These runs replay as fast as the
 # pipeline goes, so their latency holds the replay's queueing; the live-system latency comes from
 # two more runs at real time (--replay_rate 1, one core and two cores): the wait for the IMU that
 # covers a frame's exposure (td +50 ms here) plus the processing.
@@ -16,7 +16,7 @@
 #
 # SEQUENCE_DIR defaults to the default sequence (rendered into OUT_DIR/sequence when missing, as
 # scripts/run_default.sh makes it). Environment: CPU0 [0], CPU1 [1], REPEATS [1] (the three runs
-# repeated in turn), LIVE [1] (0: no real-time runs), CONFIG [configs/batch/uncapped_solver.yaml] (no wall-clock solver cap, so that
+# repeated in turn), LAG [3] (vio_run's two-thread default), LIVE [1] (0: no real-time runs), CONFIG [configs/batch/uncapped_solver.yaml] (no wall-clock solver cap, so that
 # the estimates do not depend on the load).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -26,6 +26,7 @@ seq=${2:-$out/sequence}
 cpu0=${CPU0:-0}
 cpu1=${CPU1:-1}
 repeats=${REPEATS:-1}
+lag=${LAG:-3}
 config=${CONFIG:-configs/batch/uncapped_solver.yaml}
 mkdir -p "$out"
 
@@ -37,15 +38,15 @@ load() { uptime | sed 's/.*load average: //'; }
 
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 for r in $(seq 1 "$repeats"); do
-  modes=(one_core one_core_lag1 two_cores)
+  modes=(one_core one_core_lag two_cores)
   [[ $r == 1 && ${LIVE:-1} == 1 ]] && modes+=(live_one_core live_two_cores)
   for mode in "${modes[@]}"; do
     case $mode in
       one_core) cpus=$cpu0 flags=(--pipeline_threads 1) ;;
-      one_core_lag1) cpus=$cpu0 flags=(--pipeline_threads 1 --frontend_prediction_lag 1) ;;
-      two_cores) cpus=$cpu0,$cpu1 flags=(--pipeline_threads 2) ;;
+      one_core_lag) cpus=$cpu0 flags=(--pipeline_threads 1 --frontend_prediction_lag "$lag") ;;
+      two_cores) cpus=$cpu0,$cpu1 flags=(--pipeline_threads 2 --frontend_prediction_lag "$lag") ;;
       live_one_core) cpus=$cpu0 flags=(--pipeline_threads 1 --replay_rate 1) ;;
-      live_two_cores) cpus=$cpu0,$cpu1 flags=(--pipeline_threads 2 --replay_rate 1) ;;
+      live_two_cores) cpus=$cpu0,$cpu1 flags=(--pipeline_threads 2 --frontend_prediction_lag "$lag" --replay_rate 1) ;;
     esac
     dir="$out/$mode.$r"
     before=$(load)
@@ -72,13 +73,13 @@ import json, sys
 
 out, r = sys.argv[1:]
 fps = {m: json.load(open("%s/%s.%s/summary.json" % (out, m, r)))["speed"]["frames_per_s"]
-       for m in ("one_core", "one_core_lag1", "two_cores")}
+       for m in ("one_core", "one_core_lag", "two_cores")}
 print("repeat %s: two cores / one core = %.2fx (against one core with the lag: %.2fx)"
-      % (r, fps["two_cores"] / fps["one_core"], fps["two_cores"] / fps["one_core_lag1"]))
+      % (r, fps["two_cores"] / fps["one_core"], fps["two_cores"] / fps["one_core_lag"]))
 PY
-  if cmp -s "$out/one_core_lag1.$r/trajectory.tum" "$out/two_cores.$r/trajectory.tum"; then
-    echo "repeat $r: two-thread trajectory.tum byte-identical to the one-thread lag-1 one"
+  if cmp -s "$out/one_core_lag.$r/trajectory.tum" "$out/two_cores.$r/trajectory.tum"; then
+    echo "repeat $r: two-thread trajectory.tum byte-identical to the one-thread one with lag $lag"
   else
-    echo "repeat $r: two-thread trajectory.tum DIFFERS from the one-thread lag-1 one"
+    echo "repeat $r: two-thread trajectory.tum DIFFERS from the one-thread one with lag $lag"
   fi
 done

@@ -3,15 +3,16 @@
 //
 //   vio_run --dataset DIR --out DIR [--config FILE] [--backend window|msckf] [--cameras cam0,...]
 //           [--time_shift_ms X] [--max_seconds S] [--prefetch_images N] [--pipeline_threads 1|2]
-//           [--frontend_prediction_lag 0|1]
+//           [--frontend_prediction_lag 0..4]
 //
 // Images are decoded N ahead on a worker thread (default 4), as a camera driver would hand them
 // over decoded; --prefetch_images 0 decodes them on the pipeline's thread (the one-core figure).
 // --pipeline_threads 1 (default) runs the pipeline on the replay's thread; 2 runs it in a
-// vio::Runtime with the frontend on a thread of its own (frontend of frame k+1 while the estimator
-// takes frame k), which needs staging.frontend_prediction_lag 1 and so sets it; the replay waits
-// for room in the runtime's queues (--max_queued_images, --max_queued_imu), so nothing is dropped and the outputs
-// equal those of --pipeline_threads 1 with --frontend_prediction_lag 1. summary.json's speed
+// vio::Runtime with the frontend on a thread of its own (the frontends of frames k+1 .. k+L while the
+// estimator takes frame k), which needs staging.frontend_prediction_lag L >= 1 and sets 3 when the
+// config has 0; the replay waits for room in the runtime's queues (--max_queued_images,
+// --max_queued_imu), so nothing is dropped and the outputs equal those of --pipeline_threads 1 with
+// the same --frontend_prediction_lag. summary.json's speed
 // section has the frames per second of the whole run and the image-in to pose-out latency (from the
 // image's hand-over to the pipeline to its output, frames with an estimate). --replay_rate R hands
 // the measurements over at R x real time (1: as live sensors, the latency of a live system: the
@@ -92,18 +93,23 @@ DEFINE_string(cameras, "cam0",
               "Dataset cameras to use, comma-separated (cam0,cam1,...); the first is the pipeline's camera 0");
 DEFINE_double(time_shift_ms, 0.0, "Added to every camera stamp (ms); the true td changes by minus this");
 DEFINE_double(max_seconds, 0.0, "Stop after this much camera data (s); 0 = the whole sequence");
+/// --pipeline_threads 2's lag when the config has none. On the default sequence (2 cores) the
+/// throughput over one thread rose from 1.39x with lag 1 to 1.58x with 3 (no gain beyond): the
+/// frontend thread keeps working through the initializer's long attempts (README, "Two cores").
+constexpr int kTwoThreadLag = 3;
+
 DEFINE_double(progress_every_s, 5.0, "Log a progress line every this many seconds of data");
 DEFINE_int32(opencv_threads, 1, "OpenCV worker threads (1 = the single-core figure)");
 DEFINE_int32(prefetch_images, 4,
              "Images decoded ahead on a worker thread (0 = decode on the pipeline's thread: the single-core figure)");
 DEFINE_int32(pipeline_threads, 1,
              "1: the pipeline on the replay's thread; 2: a vio::Runtime with the frontend on its own thread (sets "
-             "staging.frontend_prediction_lag 1)");
-DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 | 1; -1 = the config's");
+             "staging.frontend_prediction_lag 3 when it is 0)");
+DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 to 4; -1 = the config's");
 DEFINE_int32(max_queued_images, 2, "--pipeline_threads 2: frames waiting for the worker before the replay waits");
-DEFINE_int32(max_queued_imu, 40,
-             "--pipeline_threads 2: IMU samples waiting for the worker before the replay waits (40: 0.2 s at 200 Hz, "
-             "enough for the frontend's lead)");
+DEFINE_int32(max_queued_imu, 100,
+             "--pipeline_threads 2: IMU samples waiting for the worker before the replay waits (100: 0.5 s at 200 Hz, "
+             "enough for the frontend's lead of up to 4 frames plus td)");
 DEFINE_double(replay_rate, 0.0,
               "Measurements handed over at this multiple of real time (1 = as a live sensor; the latency figure); 0 = "
               "as fast as the pipeline takes them");
@@ -434,8 +440,10 @@ Status Run() {
   if (!(FLAGS_progress_every_s > 0.0)) return Status::Error("--progress_every_s must be > 0");
   if (FLAGS_prefetch_images < 0) return Status::Error("--prefetch_images must be >= 0");
   if (FLAGS_pipeline_threads != 1 && FLAGS_pipeline_threads != 2) return Status::Error("--pipeline_threads: 1 or 2");
-  if (FLAGS_frontend_prediction_lag < -1 || FLAGS_frontend_prediction_lag > 1) {
-    return Status::Error("--frontend_prediction_lag: 0, 1 or -1 (the config's)");
+  if (FLAGS_frontend_prediction_lag < -1 ||
+      FLAGS_frontend_prediction_lag > vio::StagingOptions::kMaxFrontendPredictionLag) {
+    return Status::Error("--frontend_prediction_lag: 0 to " +
+                         std::to_string(vio::StagingOptions::kMaxFrontendPredictionLag) + ", or -1 (the config's)");
   }
   if (FLAGS_max_queued_images < 1) return Status::Error("--max_queued_images must be >= 1");
   if (FLAGS_max_queued_imu < 1) return Status::Error("--max_queued_imu must be >= 1");
@@ -450,11 +458,11 @@ Status Run() {
     options->estimator = *kind;
   }
   if (FLAGS_frontend_prediction_lag >= 0) options->staging.frontend_prediction_lag = FLAGS_frontend_prediction_lag;
-  if (FLAGS_pipeline_threads == 2 && options->staging.frontend_prediction_lag != 1) {
+  if (FLAGS_pipeline_threads == 2 && options->staging.frontend_prediction_lag < 1) {
     if (FLAGS_frontend_prediction_lag == 0)
-      return Status::Error("--pipeline_threads 2 needs frontend_prediction_lag 1");
-    LOG(INFO) << "--pipeline_threads 2: staging.frontend_prediction_lag 1";
-    options->staging.frontend_prediction_lag = 1;
+      return Status::Error("--pipeline_threads 2 needs frontend_prediction_lag >= 1");
+    LOG(INFO) << "--pipeline_threads 2: staging.frontend_prediction_lag " << kTwoThreadLag;
+    options->staging.frontend_prediction_lag = kTwoThreadLag;
   }
   StatusOr<std::vector<int>> cameras = ParseCameraList(FLAGS_cameras);
   if (!cameras.ok()) return Status::Error("--cameras: " + cameras.status().message());

@@ -116,7 +116,7 @@ struct VioPipeline::Impl {
     double t = 0.0;
     cv::Mat image;
     std::optional<TrackedFrame> tracked;
-    /// Staging (frontend_prediction_lag 1): the frame's ordinal at the FrontendStage, which holds
+    /// Staging (frontend_prediction_lag >= 1): the frame's ordinal at the FrontendStage, which holds
     /// its image or tracked frame instead.
     std::optional<int64_t> ordinal;
   };
@@ -211,7 +211,7 @@ struct VioPipeline::Impl {
   /// IMU gaps seen while tracking, not yet taken by the estimator: [begin, end] IMU times.
   std::deque<std::pair<double, double>> open_gaps;
 
-  // Staging (frontend_prediction_lag 1): the frontend step in the pipeline's own stage, or at the link.
+  // Staging (frontend_prediction_lag >= 1): the frontend step in the pipeline's own stage, or at the link.
   std::optional<FrontendStage> own_stage;
   FrontendLink* link = nullptr;
   /// Frames accepted (the next ordinal).
@@ -361,7 +361,7 @@ void VioPipeline::Flush() {
 
 Status VioPipeline::SetExternalFrontend(FrontendLink* link) {
   Impl& p = *impl_;
-  if (!p.staged()) return Status::Error("pipeline: an external frontend needs staging.frontend_prediction_lag 1");
+  if (!p.staged()) return Status::Error("pipeline: an external frontend needs staging.frontend_prediction_lag >= 1");
   if (link == nullptr) return Status::Error("pipeline: no frontend link");
   if (p.link != nullptr || p.stats.frames_received > 0 || !p.imu.empty() || p.stats.imu_rejected > 0) {
     return Status::Error("pipeline: SetExternalFrontend() only once, before any measurement");

@@ -69,8 +69,8 @@ Status RecoveryOptions::Validate() const {
 }
 
 Status StagingOptions::Validate() const {
-  if (frontend_prediction_lag != 0 && frontend_prediction_lag != 1) {
-    return Status::Error("frontend_prediction_lag: must be 0 or 1");
+  if (frontend_prediction_lag < 0 || frontend_prediction_lag > kMaxFrontendPredictionLag) {
+    return Status::Error("frontend_prediction_lag: must be 0 to " + std::to_string(kMaxFrontendPredictionLag));
   }
   return Status::Ok();
 }

@@ -465,8 +465,8 @@ RuntimeHealth Runtime::Impl::Health() const {
 StatusOr<std::unique_ptr<Runtime>> Runtime::Create(const PipelineOptions& pipeline_options,
                                                    const PipelineSensors& sensors, const RuntimeOptions& options) {
   if (Status s = options.Validate(); !s.ok()) return s;
-  if (options.pipeline_threads == 2 && pipeline_options.staging.frontend_prediction_lag != 1) {
-    return Status::Error("runtime.pipeline_threads 2 needs staging.frontend_prediction_lag 1 (it is " +
+  if (options.pipeline_threads == 2 && pipeline_options.staging.frontend_prediction_lag < 1) {
+    return Status::Error("runtime.pipeline_threads 2 needs staging.frontend_prediction_lag >= 1 (it is " +
                          std::to_string(pipeline_options.staging.frontend_prediction_lag) + ")");
   }
   StatusOr<VioPipeline> pipeline = VioPipeline::Create(pipeline_options, sensors);

@@ -1,10 +1,13 @@
-// Two-stage pipelining (StagingOptions::frontend_prediction_lag 1, RuntimeOptions::pipeline_threads
+// Two-stage pipelining (StagingOptions::frontend_prediction_lag 1 and 3, RuntimeOptions::pipeline_threads
 // 2) on rendered images of Huang et al.'s circle: the frontend thread's run gives the outputs of
 // VioPipeline with its own stage fed in push order, bit for bit, through initialization, tracking
 // and an estimator reset; Stop() drains what is queued; the options that cannot work are refused.
 // No wall-clock assertion: where the worker must be behind, a callback holds it.
 
+#include <algorithm>
+#include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -118,8 +121,9 @@ class PipelinedRuntimeTest : public ::testing::Test {
   }
 
   static std::unique_ptr<Runtime> MakeRuntime(const RuntimeOptions& options, Delivered* delivered,
-                                              const std::function<void()>& on_frame_hook = nullptr) {
-    StatusOr<std::unique_ptr<Runtime>> runtime = Runtime::Create(LagOptions(), Sensors(), options);
+                                              const std::function<void()>& on_frame_hook = nullptr,
+                                              const PipelineOptions& pipeline_options = LagOptions()) {
+    StatusOr<std::unique_ptr<Runtime>> runtime = Runtime::Create(pipeline_options, Sensors(), options);
     CHECK(runtime.ok()) << runtime.status().message();
     RuntimeCallbacks callbacks;
     // Callbacks run on the worker only: no lock needed until Stop() has joined it.
@@ -142,8 +146,9 @@ class PipelinedRuntimeTest : public ::testing::Test {
 
   /// A runtime with `options` started, given every measurement (the IMU gap left out when
   /// `with_gap`) and stopped: its outputs are all in `delivered`.
-  static std::unique_ptr<Runtime> RunToEnd(const RuntimeOptions& options, bool with_gap, Delivered* delivered) {
-    std::unique_ptr<Runtime> runtime = MakeRuntime(options, delivered);
+  static std::unique_ptr<Runtime> RunToEnd(const RuntimeOptions& options, bool with_gap, Delivered* delivered,
+                                           const PipelineOptions& pipeline_options = LagOptions()) {
+    std::unique_ptr<Runtime> runtime = MakeRuntime(options, delivered, nullptr, pipeline_options);
     CHECK(runtime->Start().ok());
     PushAll(runtime.get(), with_gap);
     runtime->Stop();
@@ -164,6 +169,19 @@ int Count(const Delivered& d, PipelineStage stage) {
   int n = 0;
   for (const PipelineFrameOutput& o : d.frames) n += o.stage == stage ? 1 : 0;
   return n;
+}
+
+/// Frames at which both runs have an estimate and the positions differ (the runs must have as
+/// many frames: a failure otherwise).
+int FramesWithOtherPositions(const Delivered& a, const Delivered& b) {
+  EXPECT_EQ(a.frames.size(), b.frames.size());
+  int differ = 0;
+  for (size_t i = 0; i < std::min(a.frames.size(), b.frames.size()); ++i) {
+    const std::optional<EstimatorFrameOutput>& ea = a.frames[i].estimate;
+    const std::optional<EstimatorFrameOutput>& eb = b.frames[i].estimate;
+    if (ea && eb && ea->T_w_b.p() != eb->T_w_b.p()) ++differ;
+  }
+  return differ;
 }
 
 TEST_F(PipelinedRuntimeTest, TwoThreadsGiveTheOneThreadOutputsBitForBit) {
@@ -191,15 +209,28 @@ TEST_F(PipelinedRuntimeTest, TheLagChangesThePriorsAndSoTheOutputs) {
   // The bit-for-bit comparisons above would hold trivially if the lag changed nothing.
   PipelineOptions lag0 = LagOptions();
   lag0.staging.frontend_prediction_lag = 0;
-  const Delivered newest = RunPipeline(lag0, false);
-  ASSERT_EQ(newest.frames.size(), reference_->frames.size());
-  int differ = 0;
-  for (size_t i = 0; i < newest.frames.size(); ++i) {
-    const PipelineFrameOutput& a = newest.frames[i];
-    const PipelineFrameOutput& b = reference_->frames[i];
-    if (a.estimate && b.estimate && a.estimate->T_w_b.p() != b.estimate->T_w_b.p()) ++differ;
-  }
-  EXPECT_GT(differ, 0);
+  EXPECT_GT(FramesWithOtherPositions(RunPipeline(lag0, false), *reference_), 0);
+}
+
+TEST_F(PipelinedRuntimeTest, ADeeperLagGivesTheSameOutputsInBothRunnersThroughAReset) {
+  // Lag 3: the frontend thread may run three frames ahead of the worker; the worker is held at
+  // each output for a while so that it does, and the outputs must still be the one-thread ones.
+  PipelineOptions lag3 = LagOptions();
+  lag3.staging.frontend_prediction_lag = 3;
+  const Delivered reference = RunPipeline(lag3, /*with_gap=*/true);
+  ASSERT_GE(Count(reference, PipelineStage::kReset), 1);
+  ASSERT_GT(Count(reference, PipelineStage::kTracking), 10);
+
+  Delivered delivered;
+  std::unique_ptr<Runtime> runtime = MakeRuntime(
+      TwoThreads(), &delivered, [] { std::this_thread::sleep_for(std::chrono::milliseconds(2)); }, lag3);
+  ASSERT_TRUE(runtime->Start().ok());
+  PushAll(runtime.get(), /*with_gap=*/true);
+  runtime->Stop();
+  ExpectIdentical(reference, delivered);
+
+  // Lag 3 reads other priors than lag 1, so the identity above is lag 3's own.
+  EXPECT_GT(FramesWithOtherPositions(RunPipeline(LagOptions(), /*with_gap=*/true), reference), 0);
 }
 
 TEST_F(PipelinedRuntimeTest, OneThreadRuntimeWithTheLagIsThePipelineWithItsOwnStage) {
@@ -311,14 +342,16 @@ TEST(PipelinedRuntimeOptions, TwoThreadsNeedTheLagAndOneCamera) {
   PipelineOptions lag0;
   StatusOr<std::unique_ptr<Runtime>> refused = Runtime::Create(lag0, sensors, two);
   ASSERT_FALSE(refused.ok());
-  EXPECT_NE(refused.status().message().find("frontend_prediction_lag 1"), std::string::npos)
+  EXPECT_NE(refused.status().message().find("frontend_prediction_lag >= 1"), std::string::npos)
       << refused.status().message();
   PipelineOptions lag1 = lag0;
   lag1.staging.frontend_prediction_lag = 1;
   EXPECT_TRUE(Runtime::Create(lag1, sensors, two).ok());
   two.pipeline_threads = 3;
   EXPECT_FALSE(Runtime::Create(lag1, sensors, two).ok());
-  lag1.staging.frontend_prediction_lag = 2;
+  lag1.staging.frontend_prediction_lag = StagingOptions::kMaxFrontendPredictionLag;
+  EXPECT_TRUE(Runtime::Create(lag1, sensors, RuntimeOptions{}).ok());
+  lag1.staging.frontend_prediction_lag = StagingOptions::kMaxFrontendPredictionLag + 1;
   EXPECT_FALSE(VioPipeline::Create(lag1, sensors).ok());
   // The stage's ordinals are the processing order with one camera only.
   lag1.staging.frontend_prediction_lag = 1;

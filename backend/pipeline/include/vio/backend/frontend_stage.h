@@ -1,7 +1,8 @@
 #pragma once
-// The frontend as a stage of its own, for StagingOptions::frontend_prediction_lag 1: the frontend
-// step of a frame (its camera's FeatureTracker seeded with the gyro rotation prior) no longer waits
-// for the estimator's step of the frame before it, so that a second thread can run it meanwhile.
+// The frontend as a stage of its own, for StagingOptions::frontend_prediction_lag L >= 1: the
+// frontend step of a frame (its camera's FeatureTracker seeded with the gyro rotation prior) no longer
+// waits for the estimator's steps of the L frames before it, so that a second thread can run it
+// meanwhile.
 //
 // What the stage reads from the backend is a PredictionBasis (gyro bias, each camera's extrinsic
 // and td): the pipeline publishes one each time a frame leaves its queue (processed, or dropped by

@@ -41,8 +41,8 @@
 // carrying the state across, see vio/backend/options.h); the pipeline counts them (PipelineStats).
 // Samples are refused when non-finite, not after the previous one, or saturated (ImuRange).
 //
-// Staging (StagingOptions::frontend_prediction_lag 1, one camera; vio/backend/frontend_stage.h):
-// the frontend step of a frame reads the estimate left by the frame before the previous one, runs
+// Staging (StagingOptions::frontend_prediction_lag L >= 1, one camera; vio/backend/frontend_stage.h):
+// the frontend step of a frame reads the estimate left L frames before the previous one, runs
 // in a FrontendStage (the pipeline's own, or another thread's through SetExternalFrontend) as soon
 // as that estimate and the IMU it needs are there, and a frame is processed only once the IMU also
 // reaches its exposure under that estimate's td (and every earlier frame's). After an estimator
@@ -102,7 +102,7 @@ std::string ToString(PipelineStage stage);
 /// Time spent on one frame (milliseconds): wall clock, and the processing thread's CPU time
 /// (vio/core/cpu_time.h), which other processes sharing the core do not inflate.
 struct PipelineTimes {
-  /// FeatureTracker::Process (0 for AddTrackedFrame input). With frontend_prediction_lag 1 it
+  /// FeatureTracker::Process (0 for AddTrackedFrame input). With frontend_prediction_lag >= 1 it
   /// ran in the FrontendStage (perhaps on another thread); total_ms and total_cpu_ms include it.
   double frontend_ms = 0.0;
   double initializer_ms = 0.0;    ///< Initializer::AddFrame, and the hand-over to the estimator.
@@ -215,7 +215,7 @@ class VioPipeline {
   /// End of data: processes every queued frame with the IMU there is.
   void Flush();
 
-  /// frontend_prediction_lag 1 only, before any measurement: frames come as AddExternalFrame and
+  /// frontend_prediction_lag >= 1 only, before any measurement: frames come as AddExternalFrame and
   /// their frontend step runs elsewhere: `link` (which must outlive the pipeline) gets the bases
   /// (the first at once) and gives the results. The other side's FrontendStage must be fed the
   /// same IMU samples and frames in the same order (vio::Runtime does).

@@ -75,15 +75,19 @@ struct RecoveryOptions {
 /// How the frontend step of a frame depends on the estimator's steps (vio/backend/frontend_stage.h).
 struct StagingOptions {
   /// Which estimate the frontend's gyro prior of a frame reads (bias, extrinsic, td): 0, the
-  /// newest, left by the frame before it, so that the frontend waits for the estimator; 1, the
-  /// one left by the frame before that, so that the frontend step of frame k+1 can run while the
-  /// estimator takes frame k (vio::Runtime with RuntimeOptions::pipeline_threads 2 needs 1). With 1
-  /// a frame is also processed only once the IMU reaches its exposure under that estimate's td, and
-  /// every accepted frame goes through its tracker (one dropped by the queue bound too), so that
-  /// one thread and two give the same outputs. 1 takes one camera only.
+  /// newest, left by the frame before it, so that the frontend waits for the estimator; L >= 1, the
+  /// one left L frames before that, so that the frontend steps of frames k+1 .. k+L can run while
+  /// the estimator takes frame k (vio::Runtime with RuntimeOptions::pipeline_threads 2 needs L >= 1;
+  /// a deeper lag lets the frontend thread keep working through a long estimator step, such as an
+  /// initialization attempt). With L >= 1 a frame is also processed only once the IMU reaches its
+  /// exposure under that estimate's td, and every accepted frame goes through its tracker (one
+  /// dropped by the queue bound too), so that one thread and two give the same outputs. L >= 1 takes
+  /// one camera only.
   int frontend_prediction_lag = 0;
+  /// The bias, extrinsic and td change little over a few frames; beyond that the prior would age.
+  static constexpr int kMaxFrontendPredictionLag = 4;
 
-  /// frontend_prediction_lag 0 or 1.
+  /// frontend_prediction_lag 0 to kMaxFrontendPredictionLag.
   Status Validate() const;
 };
 

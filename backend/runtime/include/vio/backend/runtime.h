@@ -20,9 +20,10 @@
 // Stop() (and the destructor) processes everything queued, flushes the pipeline, delivers every
 // output and joins the worker: no thread is left and no accepted measurement is lost.
 //
-// Two threads (RuntimeOptions::pipeline_threads 2; staging.frontend_prediction_lag 1, one camera):
-// a frontend thread runs the FrontendStage (vio/backend/frontend_stage.h) while the worker runs the
-// rest of the pipeline, so that the frontend of frame k+1 overlaps the estimator's step of frame k.
+// Two threads (RuntimeOptions::pipeline_threads 2; staging.frontend_prediction_lag L >= 1, one
+// camera): a frontend thread runs the FrontendStage (vio/backend/frontend_stage.h) while the worker
+// runs the rest of the pipeline, so that the frontend of frames k+1 .. k+L overlaps the estimator's
+// step of frame k.
 // The push functions feed the stage directly (its own IMU copy and the images, under a second
 // lock) and queue a placeholder per frame for the worker, whose pipeline takes each frame's
 // frontend result when it processes the frame (VioPipeline::SetExternalFrontend). A run where
@@ -65,7 +66,7 @@ struct RuntimeOptions {
   /// Latency samples kept for the median / p99 (the newest ones).
   int latency_window = 10000;
   /// 1: one worker runs the whole pipeline. 2: the frontend runs on a thread of its own (needs
-  /// PipelineOptions::staging.frontend_prediction_lag 1 and one camera).
+  /// PipelineOptions::staging.frontend_prediction_lag >= 1 and one camera).
   int pipeline_threads = 1;
 
   Status Validate() const;
