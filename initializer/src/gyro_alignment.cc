@@ -8,10 +8,10 @@
 #include <ceres/ceres.h>
 #include <Eigen/SVD>
 
-#include "reprojection_error.h"
 #include "vio/core/so3.h"
 #include "vio/core/time.h"
 #include "vio/initializer/gyro_rotation_factor.h"
+#include "vio/initializer/sfm_reprojection_factor.h"
 
 namespace vio {
 namespace {
@@ -43,12 +43,15 @@ Eigen::Matrix4d RightMultiplication(const Eigen::Quaterniond& q) {
   return m;
 }
 
-class GyroBiasPrior {
+class GyroBiasPrior : public ceres::SizedCostFunction<3, 3> {
  public:
   GyroBiasPrior(const Eigen::Vector3d& bg, double sigma) : bg_(bg), inv_sigma_(1.0 / sigma) {}
-  template <typename T>
-  bool operator()(const T* bg, T* residual) const {
-    for (int i = 0; i < 3; ++i) residual[i] = (bg[i] - static_cast<T>(bg_[i])) * static_cast<T>(inv_sigma_);
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    for (int i = 0; i < 3; ++i) residuals[i] = (parameters[0][i] - bg_[i]) * inv_sigma_;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> d_r_d_bg(jacobians[0]);
+      d_r_d_bg = inv_sigma_ * Eigen::Matrix3d::Identity();
+    }
     return true;
   }
 
@@ -99,9 +102,7 @@ bool SolveRotationProblem(const std::vector<PairData>& pairs, const GyroAlignmen
   if (!guess.estimate_rotation) problem.SetParameterBlockConstant(q);
   if (!guess.estimate_td) problem.SetParameterBlockConstant(&dtd);
   if (guess.bg_prior_sigma > 0.0) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
-        nullptr, bg);
+    problem.AddResidualBlock(new GyroBiasPrior(guess.bg, guess.bg_prior_sigma), nullptr, bg);
   }
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
@@ -357,8 +358,7 @@ VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& 
     for (const FeatureObservation& f : frames[k].features) {
       const auto point = points.find(f.id);
       if (point == points.end()) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::ReprojectionError, 2, 4, 3, 3>(
-                                   new internal::ReprojectionError(f.normalized, sigma)),
+      problem.AddResidualBlock(new SfmReprojectionFactor(f.normalized, sigma),
                                new ceres::CauchyLoss(options.joint_reprojection_loss_scale), poses[k].data(),
                                poses[k].data() + 4, point->second.data());
       ++num_observations;
@@ -378,9 +378,7 @@ VisualGyroRefinement RefineWithVisualGyroscope(const std::vector<TrackedFrame>& 
                              &dtd, bg);
   }
   if (guess.bg_prior_sigma > 0.0) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<GyroBiasPrior, 3, 3>(new GyroBiasPrior(guess.bg, guess.bg_prior_sigma)),
-        nullptr, bg);
+    problem.AddResidualBlock(new GyroBiasPrior(guess.bg, guess.bg_prior_sigma), nullptr, bg);
   }
   for (int k = 0; k < n; ++k) {
     if (!problem.HasParameterBlock(poses[k].data())) continue;

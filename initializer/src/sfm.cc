@@ -11,7 +11,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
-#include "reprojection_error.h"
+#include "vio/initializer/sfm_reprojection_factor.h"
 
 namespace vio {
 namespace {
@@ -305,10 +305,8 @@ void BundleAdjust(const Tracks& tracks, std::vector<CameraFromC0>& poses, std::m
   std::map<FeatureId, Eigen::Vector3d> refined = points;
   for (auto& [id, p] : refined) {
     for (const Observation& o : tracks.at(id)) {
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<internal::ReprojectionError, 2, 4, 3, 3>(
-                                   new internal::ReprojectionError(o.xy, 1.0)),
-                               new ceres::HuberLoss(huber), params[o.keyframe].data(), params[o.keyframe].data() + 4,
-                               p.data());
+      problem.AddResidualBlock(new SfmReprojectionFactor(o.xy, 1.0), new ceres::HuberLoss(huber),
+                               params[o.keyframe].data(), params[o.keyframe].data() + 4, p.data());
     }
   }
   for (size_t k = 0; k < poses.size(); ++k) {

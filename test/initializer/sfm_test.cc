@@ -1,5 +1,6 @@
 // Stage 0 alone on feature-level simulated data: accuracy of the up-to-scale camera poses against
-// the truth (first keyframe aligned by construction, scale aligned by least squares).
+// the truth (first keyframe aligned by construction, scale aligned by least squares); the analytic
+// Jacobians of the bundle adjustments' reprojection factor.
 
 #include <algorithm>
 #include <chrono>
@@ -7,15 +8,19 @@
 #include <cstdio>
 #include <memory>
 #include <ostream>
+#include <random>
 #include <string>
 #include <vector>
 
+#include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
+#include "draw.h"
 #include "sim_fixture.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/initializer/gyro_alignment.h"
 #include "vio/initializer/sfm.h"
+#include "vio/initializer/sfm_reprojection_factor.h"
 
 namespace vio {
 namespace {
@@ -75,6 +80,92 @@ SfmErrors Compare(const SfmResult& r, const std::vector<Pose>& truth, bool print
     e.max_pos_rel = std::max(e.max_pos_rel, pos);
   }
   return e;
+}
+
+/// The factor's residual and Jacobians at q (x, y, z, w), t, p.
+struct FactorEvaluation {
+  Eigen::Vector2d residual;
+  Eigen::Matrix<double, 2, 4, Eigen::RowMajor> d_q;
+  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> d_t;
+  Eigen::Matrix<double, 2, 3, Eigen::RowMajor> d_p;
+};
+
+FactorEvaluation Evaluate(const SfmReprojectionFactor& factor, const Eigen::Vector4d& q, const Eigen::Vector3d& t,
+                          const Eigen::Vector3d& p) {
+  FactorEvaluation e;
+  const double* parameters[3] = {q.data(), t.data(), p.data()};
+  double* jacobians[3] = {e.d_q.data(), e.d_t.data(), e.d_p.data()};
+  EXPECT_TRUE(factor.Evaluate(parameters, e.residual.data(), jacobians));
+  return e;
+}
+
+TEST(SfmReprojectionFactor, AnalyticJacobiansMatchNumericDifferentiation) {
+  constexpr double kStep = 1e-6;
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    // Ambient coordinates: the Jacobian holds off the unit sphere too, so q is drawn unnormalized;
+    // the point lies in front of the camera.
+    const Eigen::Vector4d q = test::DrawVector<4>(u, rng);
+    const Eigen::Vector3d t = test::DrawVector<3>(u, rng) * 0.3;
+    const Eigen::Vector3d p = test::DrawVector<3>(u, rng) + Eigen::Vector3d(0.0, 0.0, 4.0);
+    const SfmReprojectionFactor factor(test::DrawVector<2>(u, rng) * 0.5, 0.002 + 0.001 * (u(rng) + 1.0));
+    const FactorEvaluation e = Evaluate(factor, q, t, p);
+    Eigen::Matrix<double, 2, 4> num_q;
+    Eigen::Matrix<double, 2, 3> num_t, num_p;
+    for (int i = 0; i < 4; ++i) {
+      const Eigen::Vector4d d = Eigen::Vector4d::Unit(i) * kStep;
+      num_q.col(i) = (Evaluate(factor, q + d, t, p).residual - Evaluate(factor, q - d, t, p).residual) / (2 * kStep);
+    }
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d d = Eigen::Vector3d::Unit(i) * kStep;
+      num_t.col(i) = (Evaluate(factor, q, t + d, p).residual - Evaluate(factor, q, t - d, p).residual) / (2 * kStep);
+      num_p.col(i) = (Evaluate(factor, q, t, p + d).residual - Evaluate(factor, q, t, p - d).residual) / (2 * kStep);
+    }
+    EXPECT_LT((num_q - e.d_q).norm(), 1e-6 * (1.0 + num_q.norm())) << "trial " << trial;
+    EXPECT_LT((num_t - e.d_t).norm(), 1e-6 * (1.0 + num_t.norm())) << "trial " << trial;
+    EXPECT_LT((num_p - e.d_p).norm(), 1e-6 * (1.0 + num_p.norm())) << "trial " << trial;
+  }
+}
+
+TEST(SfmReprojectionFactor, ResidualIsTheProjectionErrorOverSigma) {
+  // A point straight ahead of a camera turned 90 deg about y: p_c = R p + t by hand.
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  const Eigen::Vector3d t(0.1, -0.2, 0.3);
+  const Eigen::Vector3d p(-2.0, 0.5, 1.0);  // R p = (1, 0.5, 2)
+  const Eigen::Vector2d xy(0.4, 0.2);
+  const double sigma = 0.01;
+  const FactorEvaluation e = Evaluate(SfmReprojectionFactor(xy, sigma), q.coeffs(), t, p);
+  const Eigen::Vector3d p_c = q * p + t;
+  EXPECT_NEAR(p_c.z(), 2.3, 1e-12);
+  EXPECT_NEAR(e.residual.x(), (p_c.x() / p_c.z() - xy.x()) / sigma, 1e-9);
+  EXPECT_NEAR(e.residual.y(), (p_c.y() / p_c.z() - xy.y()) / sigma, 1e-9);
+}
+
+TEST(SfmReprojectionFactor, ComposesWithTheSfmQuaternionManifold) {
+  // The tangent Jacobian (ambient times plus Jacobian) against central differences along
+  // EigenQuaternionManifold's Plus at a unit quaternion, as the SfM's bundle adjustment uses it.
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  constexpr double kStep = 1e-6;
+  const SfmReprojectionFactor factor(Eigen::Vector2d(0.1, -0.05), 0.002);
+  const Eigen::Vector4d q = test::DrawVector<4>(u, rng).normalized();
+  const Eigen::Vector3d t(0.2, 0.1, -0.1);
+  const Eigen::Vector3d p(0.3, -0.4, 3.0);
+  const ceres::EigenQuaternionManifold manifold;
+  Eigen::Matrix<double, 4, 3, Eigen::RowMajor> plus_jacobian;
+  ASSERT_TRUE(manifold.PlusJacobian(q.data(), plus_jacobian.data()));
+  Eigen::Matrix<double, 2, 3> num;
+  for (int i = 0; i < 3; ++i) {
+    Eigen::Vector4d plus, minus;
+    const Eigen::Vector3d d = Eigen::Vector3d::Unit(i) * kStep;
+    const Eigen::Vector3d neg_d = -d;
+    ASSERT_TRUE(manifold.Plus(q.data(), d.data(), plus.data()));
+    ASSERT_TRUE(manifold.Plus(q.data(), neg_d.data(), minus.data()));
+    num.col(i) = (Evaluate(factor, plus, t, p).residual - Evaluate(factor, minus, t, p).residual) / (2 * kStep);
+  }
+  const Eigen::Matrix<double, 2, 3> analytic = Evaluate(factor, q, t, p).d_q * plus_jacobian;
+  EXPECT_LT((num - analytic).norm(), 1e-6 * (1.0 + num.norm()));
 }
 
 class SfmOnHuangCircle : public ::testing::TestWithParam<SfmCase> {};
