@@ -440,10 +440,9 @@ Status Run() {
   if (!(FLAGS_progress_every_s > 0.0)) return Status::Error("--progress_every_s must be > 0");
   if (FLAGS_prefetch_images < 0) return Status::Error("--prefetch_images must be >= 0");
   if (FLAGS_pipeline_threads != 1 && FLAGS_pipeline_threads != 2) return Status::Error("--pipeline_threads: 1 or 2");
-  if (FLAGS_frontend_prediction_lag < -1 ||
-      FLAGS_frontend_prediction_lag > vio::StagingOptions::kMaxFrontendPredictionLag) {
-    return Status::Error("--frontend_prediction_lag: 0 to " +
-                         std::to_string(vio::StagingOptions::kMaxFrontendPredictionLag) + ", or -1 (the config's)");
+  if (FLAGS_frontend_prediction_lag < -1 || FLAGS_frontend_prediction_lag > vio::kMaxFrontendPredictionLag) {
+    return Status::Error("--frontend_prediction_lag: 0 to " + std::to_string(vio::kMaxFrontendPredictionLag) +
+                         ", or -1 (the config's)");
   }
   if (FLAGS_max_queued_images < 1) return Status::Error("--max_queued_images must be >= 1");
   if (FLAGS_max_queued_imu < 1) return Status::Error("--max_queued_imu must be >= 1");

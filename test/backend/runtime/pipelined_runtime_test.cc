@@ -349,9 +349,9 @@ TEST(PipelinedRuntimeOptions, TwoThreadsNeedTheLagAndOneCamera) {
   EXPECT_TRUE(Runtime::Create(lag1, sensors, two).ok());
   two.pipeline_threads = 3;
   EXPECT_FALSE(Runtime::Create(lag1, sensors, two).ok());
-  lag1.staging.frontend_prediction_lag = StagingOptions::kMaxFrontendPredictionLag;
+  lag1.staging.frontend_prediction_lag = kMaxFrontendPredictionLag;
   EXPECT_TRUE(Runtime::Create(lag1, sensors, RuntimeOptions{}).ok());
-  lag1.staging.frontend_prediction_lag = StagingOptions::kMaxFrontendPredictionLag + 1;
+  lag1.staging.frontend_prediction_lag = kMaxFrontendPredictionLag + 1;
   EXPECT_FALSE(VioPipeline::Create(lag1, sensors).ok());
   // The stage's ordinals are the processing order with one camera only.
   lag1.staging.frontend_prediction_lag = 1;

@@ -72,6 +72,10 @@ struct RecoveryOptions {
   Status Validate() const;
 };
 
+/// The deepest StagingOptions::frontend_prediction_lag: the bias, extrinsic and td change little over
+/// a few frames; beyond that the prior would age.
+constexpr int kMaxFrontendPredictionLag = 4;
+
 /// How the frontend step of a frame depends on the estimator's steps (vio/backend/frontend_stage.h).
 struct StagingOptions {
   /// Which estimate the frontend's gyro prior of a frame reads (bias, extrinsic, td): 0, the
@@ -84,8 +88,6 @@ struct StagingOptions {
   /// dropped by the queue bound too), so that one thread and two give the same outputs. L >= 1 takes
   /// one camera only.
   int frontend_prediction_lag = 0;
-  /// The bias, extrinsic and td change little over a few frames; beyond that the prior would age.
-  static constexpr int kMaxFrontendPredictionLag = 4;
 
   /// frontend_prediction_lag 0 to kMaxFrontendPredictionLag.
   Status Validate() const;
