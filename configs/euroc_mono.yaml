@@ -94,6 +94,7 @@ initializer:
     refinement_iterations: 3          # stage 3 re-linearizations of gravity
     max_translation_sigma_m: 0.02     # Yang & Shen: largest std of p_b_c before hand-off
     max_scale_relative_sigma: 0.02
+    max_gravity_sigma_deg: 0.0        # largest std of the gravity tilt before hand-off (deg; 0 = no gate)
     max_accel_bias: 0.5
     camera_position_sigma_relative: 0.001  # SfM position noise relative to the window extent
     accel_bias_prior_sigma: 0.0       # m/s^2 per axis, zero-mean prior on ba in stage 3 (0 = none)

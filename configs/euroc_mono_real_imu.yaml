@@ -23,12 +23,19 @@
 # accelerometer bias lowers the initializer's median gravity error on the real-IMU V1_02 hybrid
 # (1.07 -> 0.76 deg) but raises it on V1_01 (0.50 -> 0.68 deg, success 78 -> 68 %) and on the
 # simulated V1_02 twin (0.20 -> 0.80 deg, true |ba| 0.14 m/s^2): it trades gravity for bias error.
+#
+# Gravity: with only 1.5-2.5 s of motion, stage 3 can pass the translation and scale gates with the
+# gravity tilt still 2 deg off (real-IMU V1_02 hybrid, starts at 15.2 and 23.2 s: 2.0-2.2 deg, the
+# accelerometer bias taking the rest). Waiting until the tilt's sigma is below 0.5 deg brings the
+# V1_02 init bench from 71 to 100 % success (gravity median 1.44 -> 0.69 deg, 0.5 s more data) and
+# leaves V1_01's at 79 % (gravity 0.52 -> 0.50 deg); vio_init_bench writes the sigma per run.
 initializer:
   keyframes:
     min_parallax_px: 35.0
     min_keyframes: 8
   inertial:
     max_translation_sigma_m: 0.05
+    max_gravity_sigma_deg: 0.5
 
 imu:
   gyro_noise_density_scale: 8.0

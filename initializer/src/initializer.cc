@@ -53,8 +53,10 @@ double MaxStd(const Eigen::Vector3d& sum, const Eigen::Vector3d& sq_sum, int n) 
   return std::sqrt(var.maxCoeff());
 }
 
-double MaxSigma(const Eigen::Matrix3d& covariance) {
-  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvalues().maxCoeff()));
+template <int N>
+double MaxSigma(const Eigen::Matrix<double, N, N>& covariance) {
+  return std::sqrt(
+      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(covariance).eigenvalues().maxCoeff()));
 }
 
 }  // namespace
@@ -346,6 +348,11 @@ void Initializer::Attempt(const ImuBuffer& imu) {
     times.refine_ms = MillisecondsSince(stage);
     return finish(InitFailure::kTranslationNotConverged,
                   "sigma p_b_c " + std::to_string(p_sigma) + " m, scale " + std::to_string(100.0 * scale_sigma) + " %");
+  }
+  const double gravity_sigma_deg = MaxSigma(s3.gravity_covariance) * 180.0 / M_PI;
+  if (options_.inertial.max_gravity_sigma_deg > 0.0 && gravity_sigma_deg > options_.inertial.max_gravity_sigma_deg) {
+    times.refine_ms = MillisecondsSince(stage);
+    return finish(InitFailure::kGravityNotConverged, "sigma gravity " + std::to_string(gravity_sigma_deg) + " deg");
   }
 
   InitEstimate estimate;

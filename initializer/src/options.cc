@@ -84,6 +84,7 @@ std::string ToString(InitFailure failure) {
     case InitFailure::kGravityMagnitudeImplausible: return "gravity_magnitude_implausible";
     case InitFailure::kAccelBiasImplausible: return "accel_bias_implausible";
     case InitFailure::kTranslationNotConverged: return "translation_not_converged";
+    case InitFailure::kGravityNotConverged: return "gravity_not_converged";
     case InitFailure::kNotConverged: return "not_converged";
     case InitFailure::kTimedOut: return "timed_out";
   }
@@ -134,7 +135,8 @@ Status InertialAlignmentOptions::Validate() const {
       Positive("max_translation_sigma_m", max_translation_sigma_m),
       Positive("max_scale_relative_sigma", max_scale_relative_sigma), Positive("max_accel_bias", max_accel_bias),
       NonNegative("camera_position_sigma_relative", camera_position_sigma_relative),
-      NonNegative("accel_bias_prior_sigma", accel_bias_prior_sigma));
+      NonNegative("accel_bias_prior_sigma", accel_bias_prior_sigma),
+      NonNegative("max_gravity_sigma_deg", max_gravity_sigma_deg));
 }
 
 Status ConvergenceOptions::Validate() const {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <Eigen/Eigenvalues>
 
 #include "sim_fixture.h"
 #include "test_util.h"
@@ -170,6 +171,46 @@ TEST(HuangProtocolNoisy, NeverHandsOverAWrongAnswer) {
   } else {
     EXPECT_NE(r.reason, InitFailure::kNone);
   }
+}
+
+double GravitySigmaDeg(const InitEstimate& e) {
+  return std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(e.gravity_covariance).eigenvalues().maxCoeff()) *
+         180.0 / M_PI;
+}
+
+TEST(GravityGate, HandsOverOnlyOnceTheTiltIsCertainEnough) {
+  const sim::SimulatedSequence seq = test::HuangSequence(0.05, 12);
+  const RunOutcome ungated = RunInitializer(seq, 0.0, TestOptions(), false);
+  ASSERT_EQ(ungated.result.status, InitStatus::kSucceeded) << ungated.result.message;
+  const double sigma_deg = GravitySigmaDeg(*ungated.result.estimate);
+  ASSERT_GT(sigma_deg, 0.0);
+
+  // A gate every attempt passes changes nothing.
+  InitializerOptions gated = TestOptions();
+  gated.inertial.max_gravity_sigma_deg = 100.0;
+  const RunOutcome passed = RunInitializer(seq, 0.0, gated, false);
+  ASSERT_EQ(passed.result.status, InitStatus::kSucceeded) << passed.result.message;
+  EXPECT_EQ(passed.result.data_time_s, ungated.result.data_time_s);
+  EXPECT_EQ(passed.result.estimate->T_b_c.p(), ungated.result.estimate->T_b_c.p());
+
+  // Below the ungated hand-over's sigma, that hand-over cannot happen: a later one within the gate,
+  // or none (the sigma levels off once the window holds its most keyframes).
+  gated.inertial.max_gravity_sigma_deg = 0.5 * sigma_deg;
+  const RunOutcome waited = RunInitializer(seq, 0.0, gated, false);
+  if (waited.result.status == InitStatus::kSucceeded) {
+    EXPECT_GT(waited.result.data_time_s, ungated.result.data_time_s);
+    EXPECT_LE(GravitySigmaDeg(*waited.result.estimate), gated.inertial.max_gravity_sigma_deg);
+  } else {
+    EXPECT_NE(waited.result.message.find("gravity_not_converged"), std::string::npos) << waited.result.message;
+  }
+
+  // A gate no data meets: every attempt fails on it until the timeout, which says so.
+  gated.inertial.max_gravity_sigma_deg = 1e-6;
+  gated.convergence.max_data_time_s = 6.0;
+  const RunOutcome never = RunInitializer(seq, 0.0, gated, false);
+  EXPECT_EQ(never.result.status, InitStatus::kFailed);
+  EXPECT_EQ(never.result.reason, InitFailure::kTimedOut);
+  EXPECT_NE(never.result.message.find("gravity_not_converged"), std::string::npos) << never.result.message;
 }
 
 std::string PipelineCaseName(const ::testing::TestParamInfo<PipelineCase>& param_info) {

@@ -70,12 +70,14 @@ struct Row {
   /// Bias errors at the hand-off keyframe (the newest); NaN when the groundtruth carries no biases.
   double bg_err_rad_s = NAN, ba_err_m_s2 = NAN;
   /// The initializer's own standard deviations at hand-off (largest axis; log only).
-  double rot_sigma_deg = NAN, td_sigma_ms = NAN, trans_sigma_m = NAN;
+  double rot_sigma_deg = NAN, td_sigma_ms = NAN, trans_sigma_m = NAN, gravity_sigma_deg = NAN;
   int keyframes = 0;
 };
 
-double LargestSigma(const Eigen::Matrix3d& covariance) {
-  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(covariance).eigenvalues().maxCoeff()));
+template <int N>
+double LargestSigma(const Eigen::Matrix<double, N, N>& covariance) {
+  return std::sqrt(
+      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(covariance).eigenvalues().maxCoeff()));
 }
 
 // Groundtruth pose nearest to IMU time t (s).
@@ -178,6 +180,7 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   row.rot_sigma_deg = LargestSigma(e.R_b_c_covariance) * 180.0 / M_PI;
   row.td_sigma_ms = std::sqrt(std::max(0.0, e.td_variance)) * 1e3;
   row.trans_sigma_m = LargestSigma(e.p_b_c_covariance);
+  row.gravity_sigma_deg = LargestSigma(e.gravity_covariance) * 180.0 / M_PI;
   const double true_td = truth.td - shift_s;
   row.rot_err_deg = vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
   row.trans_err_m = (e.T_b_c.p() - truth.T_b_c.p()).norm();
@@ -305,7 +308,7 @@ int main(int argc, char** argv) {
   std::ofstream csv(FLAGS_out + "/runs.csv");
   csv << "dataset,shift_ms,start_s,success,reason,data_s,compute_ms,sfm_ms,gyro_ms,joint_ms,linear_ms,refine_ms,"
          "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg,bg_err_rad_s,ba_err_m_s2,attempts,"
-         "keyframes,rot_sigma_deg,td_sigma_ms,trans_sigma_m\n";
+         "keyframes,rot_sigma_deg,td_sigma_ms,trans_sigma_m,gravity_sigma_deg\n";
   std::map<double, std::vector<const Row*>> by_shift;
   std::vector<const Row*> all;
   for (const Row& r : rows) {
@@ -314,7 +317,7 @@ int main(int argc, char** argv) {
         << r.linear_ms << ',' << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms
         << ',' << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.bg_err_rad_s << ',' << r.ba_err_m_s2 << ','
         << r.attempts << ',' << r.keyframes << ',' << r.rot_sigma_deg << ',' << r.td_sigma_ms << ',' << r.trans_sigma_m
-        << '\n';
+        << ',' << r.gravity_sigma_deg << '\n';
     by_shift[r.shift_ms].push_back(&r);
     all.push_back(&r);
   }

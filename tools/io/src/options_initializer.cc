@@ -51,6 +51,7 @@ std::vector<std::pair<const char*, std::vector<Field>>> Groups(InitializerOption
         {"refinement_iterations", &o.inertial.refinement_iterations},
         {"max_translation_sigma_m", &o.inertial.max_translation_sigma_m},
         {"max_scale_relative_sigma", &o.inertial.max_scale_relative_sigma},
+        {"max_gravity_sigma_deg", &o.inertial.max_gravity_sigma_deg},
         {"max_accel_bias", &o.inertial.max_accel_bias},
         {"camera_position_sigma_relative", &o.inertial.camera_position_sigma_relative},
         {"accel_bias_prior_sigma", &o.inertial.accel_bias_prior_sigma}}},

@@ -125,6 +125,10 @@ struct InertialAlignmentOptions {
   double max_translation_sigma_m = 0.02;
   /// Relative standard deviation of the scale that is still accepted.
   double max_scale_relative_sigma = 0.02;
+  /// Largest standard deviation of the stage-3 gravity direction (tilt) still accepted (deg);
+  /// 0 = no gate. Over a short moving start gravity and the accelerometer bias trade off, and the
+  /// direction can be degrees off while translation and scale already pass their gates.
+  double max_gravity_sigma_deg = 0.0;
   /// Accelerometer-bias estimates beyond this magnitude are implausible (m/s^2).
   double max_accel_bias = 0.5;
   /// Standard deviation (m/s^2 per axis) of a zero-mean prior on the accelerometer bias in stage 3;

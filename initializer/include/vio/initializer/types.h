@@ -31,6 +31,7 @@ enum class InitFailure {
   kGravityMagnitudeImplausible,  ///< Stage 2 gravity far from the configured magnitude.
   kAccelBiasImplausible,         ///< |ba| beyond the configured bound.
   kTranslationNotConverged,      ///< Extrinsic translation or scale still too uncertain (Yang & Shen V-B.5).
+  kGravityNotConverged,          ///< Gravity direction still too uncertain (InertialAlignmentOptions).
   kNotConverged,                 ///< Successive attempts still disagree.
   kTimedOut,                     ///< No success within ConvergenceOptions::max_data_time_s.
 };
