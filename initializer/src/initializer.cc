@@ -6,8 +6,8 @@
 #include <string>
 
 #include <glog/logging.h>
-#include <Eigen/Eigenvalues>
 
+#include "vio/core/covariance.h"
 #include "vio/core/parallax.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/so3.h"
@@ -51,12 +51,6 @@ double MaxStd(const Eigen::Vector3d& sum, const Eigen::Vector3d& sq_sum, int n) 
   const Eigen::Vector3d mean = sum / n;
   const Eigen::Vector3d var = (sq_sum / n - mean.cwiseProduct(mean)).cwiseMax(0.0);
   return std::sqrt(var.maxCoeff());
-}
-
-template <int N>
-double MaxSigma(const Eigen::Matrix<double, N, N>& covariance) {
-  return std::sqrt(
-      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(covariance).eigenvalues().maxCoeff()));
 }
 
 }  // namespace
@@ -342,14 +336,14 @@ void Initializer::Attempt(const ImuBuffer& imu) {
     times.refine_ms = MillisecondsSince(stage);
     return finish(s3.failure, "stage 3: " + s3.message);
   }
-  const double p_sigma = MaxSigma(s3.p_b_c_covariance);
+  const double p_sigma = LargestSigma(s3.p_b_c_covariance);
   const double scale_sigma = std::sqrt(std::max(0.0, s3.scale_variance)) / s3.scale;
   if (p_sigma > options_.inertial.max_translation_sigma_m || scale_sigma > options_.inertial.max_scale_relative_sigma) {
     times.refine_ms = MillisecondsSince(stage);
     return finish(InitFailure::kTranslationNotConverged,
                   "sigma p_b_c " + std::to_string(p_sigma) + " m, scale " + std::to_string(100.0 * scale_sigma) + " %");
   }
-  const double gravity_sigma_deg = MaxSigma(s3.gravity_covariance) * 180.0 / M_PI;
+  const double gravity_sigma_deg = LargestSigma(s3.gravity_covariance) * 180.0 / M_PI;
   if (options_.inertial.max_gravity_sigma_deg > 0.0 && gravity_sigma_deg > options_.inertial.max_gravity_sigma_deg) {
     times.refine_ms = MillisecondsSince(stage);
     return finish(InitFailure::kGravityNotConverged, "sigma gravity " + std::to_string(gravity_sigma_deg) + " deg");

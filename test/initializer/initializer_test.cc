@@ -10,10 +10,10 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <Eigen/Eigenvalues>
 
 #include "sim_fixture.h"
 #include "test_util.h"
+#include "vio/core/covariance.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/initializer/initializer.h"
 
@@ -173,10 +173,7 @@ TEST(HuangProtocolNoisy, NeverHandsOverAWrongAnswer) {
   }
 }
 
-double GravitySigmaDeg(const InitEstimate& e) {
-  return std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(e.gravity_covariance).eigenvalues().maxCoeff()) *
-         180.0 / M_PI;
-}
+double GravitySigmaDeg(const InitEstimate& e) { return LargestSigma(e.gravity_covariance) * 180.0 / M_PI; }
 
 TEST(GravityGate, HandsOverOnlyOnceTheTiltIsCertainEnough) {
   const sim::SimulatedSequence seq = test::HuangSequence(0.05, 12);

@@ -22,9 +22,9 @@
 
 #include <gflags/gflags.h>
 #include <glog/logging.h>
-#include <Eigen/Eigenvalues>
 #include <opencv2/imgcodecs.hpp>
 
+#include "vio/core/covariance.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
@@ -73,12 +73,6 @@ struct Row {
   double rot_sigma_deg = NAN, td_sigma_ms = NAN, trans_sigma_m = NAN, gravity_sigma_deg = NAN;
   int keyframes = 0;
 };
-
-template <int N>
-double LargestSigma(const Eigen::Matrix<double, N, N>& covariance) {
-  return std::sqrt(
-      std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>>(covariance).eigenvalues().maxCoeff()));
-}
 
 // Groundtruth pose nearest to IMU time t (s).
 const vio::io::GroundTruthRecord* Nearest(const std::vector<vio::io::GroundTruthRecord>& gt, double t) {
@@ -177,10 +171,10 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   if (r.status != vio::InitStatus::kSucceeded) return row;
   row.initialized = true;
   const vio::InitEstimate& e = *r.estimate;
-  row.rot_sigma_deg = LargestSigma(e.R_b_c_covariance) * 180.0 / M_PI;
+  row.rot_sigma_deg = vio::LargestSigma(e.R_b_c_covariance) * 180.0 / M_PI;
   row.td_sigma_ms = std::sqrt(std::max(0.0, e.td_variance)) * 1e3;
-  row.trans_sigma_m = LargestSigma(e.p_b_c_covariance);
-  row.gravity_sigma_deg = LargestSigma(e.gravity_covariance) * 180.0 / M_PI;
+  row.trans_sigma_m = vio::LargestSigma(e.p_b_c_covariance);
+  row.gravity_sigma_deg = vio::LargestSigma(e.gravity_covariance) * 180.0 / M_PI;
   const double true_td = truth.td - shift_s;
   row.rot_err_deg = vio::so3::AngularDistance(e.T_b_c.q(), truth.T_b_c.q()) * 180.0 / M_PI;
   row.trans_err_m = (e.T_b_c.p() - truth.T_b_c.p()).norm();
