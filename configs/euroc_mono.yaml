@@ -128,6 +128,7 @@ backend:
     window_size: 10                  # keyframes in the sliding window
     keyframe_parallax_px: 20.0       # second-newest is a keyframe at this mean feature motion vs the third-newest
     keyframe_min_common_features: 20 # ... or when it shares fewer features with it
+    motion_only_non_keyframes: true  # after a non-keyframe, refine only the newest state (false: solve the window every frame)
     # --- Online calibration ---
     estimate_extrinsic: true         # false: T_b_c stays at the initializer's value
     estimate_td: true                # false: td stays at the initializer's value

@@ -29,6 +29,15 @@
 # accelerometer bias taking the rest). Waiting until the tilt's sigma is below 0.5 deg brings the
 # V1_02 init bench from 71 to 100 % success (gravity median 1.44 -> 0.69 deg, 0.5 s more data) and
 # leaves V1_01's at 79 % (gravity 0.52 -> 0.50 deg); vio_init_bench writes the sigma per run.
+#
+# Window: 12 keyframes instead of 10. On the real-IMU hybrids (tools/real_imu/real_imu_table.sh,
+# shifts 0 and +-100 ms, 2026-12-24) ATE V1_02 0.0447 -> 0.0426 m, V1_01 0.0691 -> 0.0657 m, for
+# about 20 % more processor time per whole-window solve; on the simulated default sequence it changes
+# the ATE by -11 % over 12 seeds (not the default because of its p99: 44 ms against 27 ms per frame).
+backend:
+  estimator:
+    window_size: 12
+
 initializer:
   keyframes:
     min_parallax_px: 35.0

@@ -133,7 +133,7 @@ TEST(OptionsPipeline, ImuNoiseScaleMultipliesTheSensorDensities) {
   EXPECT_FALSE(LoadPipelineOptions(unknown).ok());
 }
 
-TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesAndInertialGates) {
+TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesInertialGatesAndWindowSize) {
   const StatusOr<PipelineOptions> preset =
       LoadPipelineOptions(std::string(VIO_CONFIGS_DIR) + "/euroc_mono_real_imu.yaml");
   ASSERT_TRUE(preset.ok()) << preset.status().message();
@@ -146,6 +146,8 @@ TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesAndInertialGates)
   same.imu_noise_scale = PipelineOptions().imu_noise_scale;
   same.initializer.keyframes = PipelineOptions().initializer.keyframes;
   same.initializer.inertial = PipelineOptions().initializer.inertial;
+  EXPECT_GT(preset->backend.estimator.window_size, PipelineOptions().backend.estimator.window_size);
+  same.backend.estimator.window_size = PipelineOptions().backend.estimator.window_size;
   EXPECT_EQ(YAML::Dump(PipelineOptionsToYaml(same)), YAML::Dump(PipelineOptionsToYaml(PipelineOptions())));
 }
 

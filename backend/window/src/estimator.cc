@@ -283,7 +283,7 @@ Status SlidingWindowEstimator::Impl::CheckSolvedState(const FrameState& previous
   if (newest.ba().norm() > opts().max_accel_bias) {
     return Fail(EstimatorFailure::kBiasImplausible, "|ba| = " + std::to_string(newest.ba().norm()) + " m/s^2");
   }
-  {
+  if (previous_now != nullptr) {
     const double dp = (previous_now->T_w_b().p() - previous.T_w_b().p()).norm();
     const double dr = so3::AngularDistance(previous_now->T_w_b().q(), previous.T_w_b().q()) * 180.0 / M_PI;
     const double dv = (previous_now->v_w_b() - previous.v_w_b()).norm();
@@ -368,14 +368,29 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   const FrameState* previous_newest = &last;
   frames.push_back(std::move(state));
   AddObservations(frame, frames.back().get());
+  // In motion-only mode the keyframe decision comes before the solve and stands after it (outlier
+  // removal may change the parallax it reads); otherwise it follows the solve.
+  const bool window_full = static_cast<int>(frames.size()) > opts().window_size;
+  const bool decided_before = opts().motion_only_non_keyframes && window_full;
+  const bool keyframe_before = decided_before && SecondNewestIsKeyframe();
+  const bool motion_only = decided_before && !keyframe_before;
+  double early_marginalization_ms = 0.0;
+  if (motion_only) {
+    const auto marg_start = std::chrono::steady_clock::now();
+    if (Status s = MarginalizeSecondNewest(); !s.ok()) {
+      return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
+    }
+    early_marginalization_ms = MsSince(marg_start);
+  }
   TriangulateNew();
   ReintegrateIfNeeded();
 
   const std::vector<Landmark*> selected = SelectLandmarks();
-  const SolveReport report = Solve(selected);
+  const SolveReport report = motion_only ? RefineNewest(selected) : Solve(selected);
   if (!report.usable) return Fail(EstimatorFailure::kSolverFailed, report.message);
-  if (Status s = CheckSolvedState(previous_before, previous_newest); !s.ok()) return s;
-  const int outliers = RemoveOutliers(selected);
+  // The motion-only refinement leaves the previous newest state alone (it was marginalized).
+  if (Status s = CheckSolvedState(previous_before, motion_only ? nullptr : previous_newest); !s.ok()) return s;
+  const int outliers = motion_only ? 0 : RemoveOutliers(selected);
 
   const FrameState* newest = frames.back().get();
   int tracked = 0;
@@ -399,9 +414,12 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   out.solve_ms = report.solve_ms;
   out.solve_cpu_ms = report.solve_cpu_ms;
   out.pose_covariance = report.newest_pose_covariance;
-  if (static_cast<int>(frames.size()) > opts().window_size) {
+  if (motion_only) {
+    out.marginalization = MarginalizationKind::kSecondNewest;
+    out.marginalization_ms = early_marginalization_ms;
+  } else if (window_full) {
     const auto marg_start = std::chrono::steady_clock::now();
-    const bool keyframe = SecondNewestIsKeyframe();
+    const bool keyframe = decided_before ? keyframe_before : SecondNewestIsKeyframe();
     const Status s = keyframe ? MarginalizeOldest() : MarginalizeSecondNewest();
     if (!s.ok()) return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
     out.marginalization = keyframe ? MarginalizationKind::kOldest : MarginalizationKind::kSecondNewest;

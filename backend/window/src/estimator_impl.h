@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <ceres/evaluation_callback.h>
 #include <ceres/loss_function.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
@@ -65,7 +66,8 @@ struct SlidingWindowEstimator::Impl {
   void PropagateFromNewest(const ImuBuffer& imu);
   /// Advances propagated() through the samples of `imu` newer than it.
   void Propagate(const ImuBuffer& imu);
-  /// Checks the solved window against the bounds; `previous` is the previous newest state before the solve.
+  /// Checks the solved window against the bounds; `previous` is the previous newest state before the
+  /// solve and `previous_now` the same state after it (nullptr: no jump check).
   Status CheckSolvedState(const FrameState& previous, const FrameState* previous_now);
   EstimatorFrameOutput MakeOutput() const;
 
@@ -97,6 +99,18 @@ struct SlidingWindowEstimator::Impl {
   /// The linear solver's ordering: the landmarks' blocks `inverse_depths` first, then the states.
   std::shared_ptr<ceres::ParameterBlockOrdering> EliminationOrdering(std::vector<double>* inverse_depths);
   SolveReport Solve(const std::vector<Landmark*>& selected);
+  /// Refines the newest state alone: the window, the landmarks and the calibration held fixed (the
+  /// covariance, when asked for, is the whole window's at the refined point).
+  SolveReport RefineNewest(const std::vector<Landmark*>& selected);
+  /// Problem options whose evaluation callback, for the imu-interpolation model, is `update`.
+  ceres::Problem::Options CaptureProblemOptions(ceres::EvaluationCallback* update) const;
+  /// Adds every state, prior and IMU factor and the reprojections of `selected` (on the returned
+  /// copies of their inverse depths, which must outlive the problem) to `problem`, the window's
+  /// gauge on the oldest state.
+  std::vector<double> AddWindow(ceres::Problem* problem, const std::vector<Landmark*>& selected,
+                                const std::vector<StateCapture>* captures);
+  /// NewestPoseCovariance() of the whole window's problem at the current estimate.
+  std::optional<PoseCovariance> WindowPoseCovariance(const std::vector<Landmark*>& selected);
   /// The covariance of the newest pose in `problem` at its current values (see
   /// EstimatorOptions::pose_covariance); nothing when Ceres finds the problem rank-deficient.
   std::optional<PoseCovariance> NewestPoseCovariance(ceres::Problem* problem) const;

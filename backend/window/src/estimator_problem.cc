@@ -185,23 +185,32 @@ void SlidingWindowEstimator::Impl::ReintegrateIfNeeded() {
   }
 }
 
-SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(const std::vector<Landmark*>& selected) {
-  std::vector<StateCapture> captures = CapturesAt(frames, td);
-  StateCaptureUpdate capture_update(&captures, &td);
-  ceres::Problem::Options problem_options = ProblemOptions();
-  if (opts().reprojection_model == ReprojectionModel::kImuInterpolation) {
-    problem_options.evaluation_callback = &capture_update;
-  }
-  ceres::Problem problem(problem_options);
-  AddStateBlocks(&problem);
-  problem.SetManifold(frames.front()->pose.data(), &gauge_manifold);
-  AddPriors(&problem);
-  for (size_t k = 1; k < frames.size(); ++k) AddImuFactor(&problem, k);
+ceres::Problem::Options SlidingWindowEstimator::Impl::CaptureProblemOptions(ceres::EvaluationCallback* update) const {
+  ceres::Problem::Options o = ProblemOptions();
+  if (opts().reprojection_model == ReprojectionModel::kImuInterpolation) o.evaluation_callback = update;
+  return o;
+}
+
+std::vector<double> SlidingWindowEstimator::Impl::AddWindow(ceres::Problem* problem,
+                                                            const std::vector<Landmark*>& selected,
+                                                            const std::vector<StateCapture>* captures) {
+  AddStateBlocks(problem);
+  problem->SetManifold(frames.front()->pose.data(), &gauge_manifold);
+  AddPriors(problem);
+  for (size_t k = 1; k < frames.size(); ++k) AddImuFactor(problem, k);
   std::vector<double> inverse_depths(selected.size());
   for (size_t i = 0; i < selected.size(); ++i) {
     inverse_depths[i] = selected[i]->inverse_depth;
-    AddLandmarkFactors(&problem, *selected[i], &inverse_depths[i], &captures);
+    AddLandmarkFactors(problem, *selected[i], &inverse_depths[i], captures);
   }
+  return inverse_depths;
+}
+
+SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(const std::vector<Landmark*>& selected) {
+  std::vector<StateCapture> captures = CapturesAt(frames, td);
+  StateCaptureUpdate capture_update(&captures, &td);
+  ceres::Problem problem(CaptureProblemOptions(&capture_update));
+  std::vector<double> inverse_depths = AddWindow(&problem, selected, &captures);
 
   ceres::Solver::Options o;
   o.linear_solver_type = selected.empty() ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
@@ -233,6 +242,66 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   if (!report.usable) report.message = "ceres: " + summary.message;
   if (report.usable && opts().pose_covariance) report.newest_pose_covariance = NewestPoseCovariance(&problem);
   return report;
+}
+
+SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::RefineNewest(
+    const std::vector<Landmark*>& selected) {
+  std::vector<StateCapture> captures = CapturesAt(frames, td);
+  StateCaptureUpdate capture_update(&captures, &td);
+  ceres::Problem problem(CaptureProblemOptions(&capture_update));
+  FrameState& previous = *frames[frames.size() - 2];
+  FrameState& newest = *frames.back();
+  problem.AddParameterBlock(previous.pose.data(), kPoseBlockSize, &pose_manifold);
+  problem.AddParameterBlock(newest.pose.data(), kPoseBlockSize, &pose_manifold);
+  AddImuFactor(&problem, frames.size() - 1);
+  problem.SetParameterBlockConstant(previous.pose.data());
+  problem.SetParameterBlockConstant(previous.speed_bias.data());
+  const double sqrt_information = sensors.focal_length_px / opts().pixel_sigma;
+  std::vector<double> inverse_depths;
+  inverse_depths.reserve(selected.size());
+  for (Landmark* l : selected) {
+    const Observation& target = l->observations.back();
+    if (target.frame != &newest || l->host() == &newest) continue;
+    inverse_depths.push_back(l->inverse_depth);
+    const Observation& host = l->observations.front();
+    problem.AddResidualBlock(MakeReprojectionFactor(host, target, sqrt_information, &captures), loss.get(),
+                             host.frame->pose.data(), newest.pose.data(), extrinsic.data(), &inverse_depths.back(),
+                             &td);
+    problem.SetParameterBlockConstant(host.frame->pose.data());
+    problem.SetParameterBlockConstant(&inverse_depths.back());
+  }
+  if (problem.HasParameterBlock(extrinsic.data())) problem.SetParameterBlockConstant(extrinsic.data());
+  if (problem.HasParameterBlock(&td)) problem.SetParameterBlockConstant(&td);
+
+  ceres::Solver::Options o;
+  o.linear_solver_type = ceres::DENSE_QR;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.max_num_iterations = opts().max_num_iterations;
+  if (opts().max_solver_time_s > 0.0) o.max_solver_time_in_seconds = opts().max_solver_time_s;
+  o.function_tolerance = opts().function_tolerance;
+  o.num_threads = 1;
+  o.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
+  ceres::Solve(o, &problem, &summary);
+  SolveReport report;
+  report.solve_cpu_ms = 1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  report.iterations = static_cast<int>(summary.iterations.size());
+  report.usable = summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost);
+  if (!report.usable) report.message = "ceres (motion-only): " + summary.message;
+  if (report.usable && opts().pose_covariance) report.newest_pose_covariance = WindowPoseCovariance(selected);
+  return report;
+}
+
+std::optional<PoseCovariance> SlidingWindowEstimator::Impl::WindowPoseCovariance(
+    const std::vector<Landmark*>& selected) {
+  std::vector<StateCapture> captures = CapturesAt(frames, td);
+  StateCaptureUpdate capture_update(&captures, &td);
+  ceres::Problem problem(CaptureProblemOptions(&capture_update));
+  std::vector<double> inverse_depths = AddWindow(&problem, selected, &captures);
+  return NewestPoseCovariance(&problem);
 }
 
 std::optional<PoseCovariance> SlidingWindowEstimator::Impl::NewestPoseCovariance(ceres::Problem* problem) const {

@@ -17,6 +17,7 @@ void VisitFields(EstimatorOptions* o, Visitor&& visit) {
   visit("window_size", &o->window_size);
   visit("keyframe_parallax_px", &o->keyframe_parallax_px);
   visit("keyframe_min_common_features", &o->keyframe_min_common_features);
+  visit("motion_only_non_keyframes", &o->motion_only_non_keyframes);
   visit("estimate_extrinsic", &o->estimate_extrinsic);
   visit("estimate_td", &o->estimate_td);
   visit("calibration_prior_from_initializer", &o->calibration_prior_from_initializer);

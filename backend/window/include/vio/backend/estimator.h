@@ -26,6 +26,12 @@
 //   * otherwise the second-newest frame's visual measurements are dropped (landmarks it hosted
 //     move to the newest frame) and its IMU preintegration is merged into the next one; prior
 //     information on its blocks is marginalized out of the prior.
+// With EstimatorOptions::motion_only_non_keyframes (the default) the keyframe test runs before the
+// optimization instead: when the second-newest frame is not a keyframe it is merged away as above
+// first, and only the newest state is refined (pose and speed-bias, against the IMU factor from
+// the keyframe before it and its reprojections of the fixed landmarks, calibration fixed); the
+// whole window is optimized, and the oldest keyframe marginalized, only for frames that follow a
+// keyframe.
 // Start() seeds the prior with the initializer's covariances of T_b_c and td (see
 // EstimatorOptions::calibration_prior_from_initializer).
 //

@@ -46,6 +46,15 @@ struct EstimatorOptions {
   double keyframe_parallax_px = 20.0;
   /// ... or when it shares fewer than this many features with the third-newest.
   int keyframe_min_common_features = 20;
+  /// When the second-newest state is not a keyframe, it is marginalized before the solve (its
+  /// observations dropped, its IMU interval merged into the newest's) and only the newest state
+  /// (pose, velocity, biases) is refined, against the keyframe before it, with the window, the
+  /// landmarks and the calibration held fixed; the whole window is solved only for frames that
+  /// follow a keyframe (46 % of them on the simulated circle). false: every frame solves the
+  /// whole window and the keyframe decision follows the solve, as in VINS-Mono. Measured
+  /// (README, "Speed on one core"): processor time per frame -29 %, ATE +5 % over 12 simulated
+  /// seeds and -8 % / -2 % on the real-IMU V1_02 / V1_01 hybrids.
+  bool motion_only_non_keyframes = true;
 
   // --- Calibration blocks ---
   bool estimate_extrinsic = true;  ///< false: T_b_c stays at the initializer's value
