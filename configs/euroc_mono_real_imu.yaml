@@ -30,13 +30,17 @@
 # V1_02 init bench from 71 to 100 % success (gravity median 1.44 -> 0.69 deg, 0.5 s more data) and
 # leaves V1_01's at 79 % (gravity 0.52 -> 0.50 deg); vio_init_bench writes the sigma per run.
 #
-# Window: 12 keyframes instead of 10. On the real-IMU hybrids (tools/real_imu/real_imu_table.sh,
-# shifts 0 and +-100 ms, 2026-12-24) ATE V1_02 0.0447 -> 0.0426 m, V1_01 0.0691 -> 0.0657 m, for
-# about 20 % more processor time per whole-window solve; on the simulated default sequence it changes
-# the ATE by -11 % over 12 seeds (not the default because of its p99: 44 ms against 27 ms per frame).
+# Window: 15 keyframes instead of 10. The real IMU's errors are better averaged over a longer
+# window: on the real-IMU hybrids (tools/real_imu/real_imu_table.sh, shifts 0 and +-100 ms, means,
+# 2026-12-24; the default motion-only frames throughout) ATE V1_02 / V1_01 with 10 keyframes
+# 0.0447 / 0.0691 m, 12: 0.0426 / 0.0657, 15: 0.0331 / 0.0618, 18: 0.0290 / 0.0557, 20: 0.0244 /
+# 0.0545 m. Each keyframe more makes the whole-window solves longer: processor time per V1_02 frame
+# 11-16 ms with 12, 16-18 ms with 18, 22-25 ms with 20 (p99 25-44, 43-48, 59-72 ms), so 15 is the
+# trade here; raise it where the processor has the room. On the simulated default sequence 15
+# keyframes give ATE -17 % over 12 seeds and a tracking-frame p99 30 % higher than 10.
 backend:
   estimator:
-    window_size: 12
+    window_size: 15
 
 initializer:
   keyframes:

@@ -52,8 +52,8 @@ struct EstimatorOptions {
   /// landmarks and the calibration held fixed; the whole window is solved only for frames that
   /// follow a keyframe (46 % of them on the simulated circle). false: every frame solves the
   /// whole window and the keyframe decision follows the solve, as in VINS-Mono. Measured
-  /// (README, "Speed on one core"): processor time per frame -29 %, ATE +5 % over 12 simulated
-  /// seeds and -8 % / -2 % on the real-IMU V1_02 / V1_01 hybrids.
+  /// (README, "Speed on one core"): processor time per frame -18 % (paired runs), ATE +5 % over
+  /// 12 simulated seeds and -8 % / -2 % on the real-IMU V1_02 / V1_01 hybrids.
   bool motion_only_non_keyframes = true;
 
   // --- Calibration blocks ---
