@@ -371,16 +371,12 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   // In motion-only mode the keyframe decision comes before the solve and stands after it (outlier
   // removal may change the parallax it reads); otherwise it follows the solve.
   const bool window_full = static_cast<int>(frames.size()) > opts().window_size;
-  const bool decided_before = opts().motion_only_non_keyframes && window_full;
-  const bool keyframe_before = decided_before && SecondNewestIsKeyframe();
-  const bool motion_only = decided_before && !keyframe_before;
-  double early_marginalization_ms = 0.0;
+  std::optional<bool> keyframe_before;
+  if (opts().motion_only_non_keyframes && window_full) keyframe_before = SecondNewestIsKeyframe();
+  const bool motion_only = keyframe_before == false;
+  MarginalizationStep marginalization;
   if (motion_only) {
-    const auto marg_start = std::chrono::steady_clock::now();
-    if (Status s = MarginalizeSecondNewest(); !s.ok()) {
-      return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
-    }
-    early_marginalization_ms = MsSince(marg_start);
+    if (Status s = RunMarginalization(/*second_newest_is_keyframe=*/false, &marginalization); !s.ok()) return s;
   }
   TriangulateNew();
   ReintegrateIfNeeded();
@@ -414,20 +410,24 @@ StatusOr<EstimatorFrameOutput> SlidingWindowEstimator::Impl::AddFrame(const Trac
   out.solve_ms = report.solve_ms;
   out.solve_cpu_ms = report.solve_cpu_ms;
   out.pose_covariance = report.newest_pose_covariance;
-  if (motion_only) {
-    out.marginalization = MarginalizationKind::kSecondNewest;
-    out.marginalization_ms = early_marginalization_ms;
-  } else if (window_full) {
-    const auto marg_start = std::chrono::steady_clock::now();
-    const bool keyframe = decided_before ? keyframe_before : SecondNewestIsKeyframe();
-    const Status s = keyframe ? MarginalizeOldest() : MarginalizeSecondNewest();
-    if (!s.ok()) return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
-    out.marginalization = keyframe ? MarginalizationKind::kOldest : MarginalizationKind::kSecondNewest;
-    out.marginalization_ms = MsSince(marg_start);
+  if (window_full && !motion_only) {
+    const bool keyframe = keyframe_before ? *keyframe_before : SecondNewestIsKeyframe();
+    if (Status s = RunMarginalization(keyframe, &marginalization); !s.ok()) return s;
   }
+  out.marginalization = marginalization.kind;
+  out.marginalization_ms = marginalization.ms;
   PropagateFromNewest(imu);
   out.total_ms = MsSince(start_time);
   return out;
+}
+
+Status SlidingWindowEstimator::Impl::RunMarginalization(bool second_newest_is_keyframe, MarginalizationStep* step) {
+  const auto start = std::chrono::steady_clock::now();
+  const Status s = second_newest_is_keyframe ? MarginalizeOldest() : MarginalizeSecondNewest();
+  if (!s.ok()) return Fail(EstimatorFailure::kSolverFailed, "marginalization: " + s.message());
+  step->kind = second_newest_is_keyframe ? MarginalizationKind::kOldest : MarginalizationKind::kSecondNewest;
+  step->ms = MsSince(start);
+  return Status::Ok();
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -14,6 +14,7 @@
 #include <ceres/loss_function.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/problem.h>
+#include <ceres/solver.h>
 
 #include "estimator_types.h"
 #include "reprojection_transfer.h"
@@ -99,6 +100,10 @@ struct SlidingWindowEstimator::Impl {
   /// The linear solver's ordering: the landmarks' blocks `inverse_depths` first, then the states.
   std::shared_ptr<ceres::ParameterBlockOrdering> EliminationOrdering(std::vector<double>* inverse_depths);
   SolveReport Solve(const std::vector<Landmark*>& selected);
+  /// The solver settings every solve shares (iterations, time cap, tolerance, threads).
+  ceres::Solver::Options SolverOptions() const;
+  /// Solves `problem` with `options` and reports; `label` names the solve in the failure message.
+  static SolveReport RunSolver(const ceres::Solver::Options& options, ceres::Problem* problem, const char* label);
   /// Refines the newest state alone: the window, the landmarks and the calibration held fixed (the
   /// covariance, when asked for, is the whole window's at the refined point).
   SolveReport RefineNewest(const std::vector<Landmark*>& selected);
@@ -131,6 +136,14 @@ struct SlidingWindowEstimator::Impl {
   bool SecondNewestIsKeyframe() const;
   Status MarginalizeOldest();
   Status MarginalizeSecondNewest();
+  /// What a frame's marginalization was and how long it took (wall-clock ms).
+  struct MarginalizationStep {
+    MarginalizationKind kind = MarginalizationKind::kNone;
+    double ms = 0.0;
+  };
+  /// The oldest keyframe when the second-newest is a keyframe, else the second-newest frame; a
+  /// failure fails the estimator.
+  Status RunMarginalization(bool second_newest_is_keyframe, MarginalizationStep* step);
   /// Marginalizes `dropped` out of `problem` (which holds every prior): the priors touching them
   /// are replaced by the result.
   Status ReplacePriors(const ceres::Problem& problem, const std::vector<double*>& dropped);

@@ -212,9 +212,17 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   ceres::Problem problem(CaptureProblemOptions(&capture_update));
   std::vector<double> inverse_depths = AddWindow(&problem, selected, &captures);
 
-  ceres::Solver::Options o;
+  ceres::Solver::Options o = SolverOptions();
   o.linear_solver_type = selected.empty() ? ceres::DENSE_QR : ceres::DENSE_SCHUR;
   if (!selected.empty()) o.linear_solver_ordering = EliminationOrdering(&inverse_depths);
+  SolveReport report = RunSolver(o, &problem, "ceres");
+  for (size_t i = 0; i < selected.size(); ++i) selected[i]->inverse_depth = inverse_depths[i];
+  if (report.usable && opts().pose_covariance) report.newest_pose_covariance = NewestPoseCovariance(&problem);
+  return report;
+}
+
+ceres::Solver::Options SlidingWindowEstimator::Impl::SolverOptions() const {
+  ceres::Solver::Options o;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   o.max_num_iterations = opts().max_num_iterations;
   // 0: no cap, Ceres' default (1e9 s) stays.
@@ -223,24 +231,27 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   o.num_threads = opts().num_threads;
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
+  return o;
+}
 
+SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::RunSolver(const ceres::Solver::Options& options,
+                                                                                  ceres::Problem* problem,
+                                                                                  const char* label) {
   ceres::Solver::Summary summary;
   const auto start = std::chrono::steady_clock::now();
   const std::clock_t cpu_start = std::clock();
-  ceres::Solve(o, &problem, &summary);
-  for (size_t i = 0; i < selected.size(); ++i) selected[i]->inverse_depth = inverse_depths[i];
+  ceres::Solve(options, problem, &summary);
   SolveReport report;
   report.solve_cpu_ms = 1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   report.iterations = static_cast<int>(summary.iterations.size());
-  VLOG(2) << "estimator solve: " << summary.BriefReport() << ", " << summary.num_unsuccessful_steps
+  VLOG(2) << "estimator " << label << ": " << summary.BriefReport() << ", " << summary.num_unsuccessful_steps
           << " unsuccessful steps, linear solver " << summary.linear_solver_time_in_seconds * 1e3 << " ms, residuals "
           << summary.residual_evaluation_time_in_seconds * 1e3 << " ms, jacobians "
           << summary.jacobian_evaluation_time_in_seconds * 1e3 << " ms, preprocessor "
           << summary.preprocessor_time_in_seconds * 1e3 << " ms";
   report.usable = summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost);
-  if (!report.usable) report.message = "ceres: " + summary.message;
-  if (report.usable && opts().pose_covariance) report.newest_pose_covariance = NewestPoseCovariance(&problem);
+  if (!report.usable) report.message = std::string(label) + ": " + summary.message;
   return report;
 }
 
@@ -273,24 +284,10 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::RefineNe
   if (problem.HasParameterBlock(extrinsic.data())) problem.SetParameterBlockConstant(extrinsic.data());
   if (problem.HasParameterBlock(&td)) problem.SetParameterBlockConstant(&td);
 
-  ceres::Solver::Options o;
+  ceres::Solver::Options o = SolverOptions();
   o.linear_solver_type = ceres::DENSE_QR;
-  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  o.max_num_iterations = opts().max_num_iterations;
-  if (opts().max_solver_time_s > 0.0) o.max_solver_time_in_seconds = opts().max_solver_time_s;
-  o.function_tolerance = opts().function_tolerance;
-  o.num_threads = 1;
-  o.logging_type = ceres::SILENT;
-  ceres::Solver::Summary summary;
-  const auto start = std::chrono::steady_clock::now();
-  const std::clock_t cpu_start = std::clock();
-  ceres::Solve(o, &problem, &summary);
-  SolveReport report;
-  report.solve_cpu_ms = 1e3 * static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
-  report.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  report.iterations = static_cast<int>(summary.iterations.size());
-  report.usable = summary.termination_type != ceres::FAILURE && std::isfinite(summary.final_cost);
-  if (!report.usable) report.message = "ceres (motion-only): " + summary.message;
+  o.num_threads = 1;  // 15 parameters: nothing to share out
+  SolveReport report = RunSolver(o, &problem, "ceres (motion-only)");
   if (report.usable && opts().pose_covariance) report.newest_pose_covariance = WindowPoseCovariance(selected);
   return report;
 }
