@@ -105,6 +105,7 @@ initializer:
     max_td_change_s: 0.001
     max_scale_change_relative: 0.02
     max_data_time_s: 0.0           # give up after this much data since the first or the last static frame (<= 0: never)
+    skipped_keyframes_per_sigma_doubling: 1.0  # after a sigma gate fails by r x, no attempt for floor(this * log2(r)) keyframes (0: every keyframe)
   static_start:
     enabled: true
     window_s: 1.0                  # stillness judged over this much data

@@ -100,6 +100,7 @@ Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
     window_.assign(1, frame);
     previous_.reset();
     agreeing_attempts_ = 0;
+    keyframes_before_attempt_ = 0;
     result_.status = InitStatus::kStaticWaitingForMotion;
     result_.reason = InitFailure::kNone;
     result_.message = "static: waiting for motion";
@@ -115,12 +116,14 @@ Status Initializer::AddFrame(const TrackedFrame& frame, const ImuBuffer& imu) {
     window_.push_back(frame);
     if (static_cast<int>(window_.size()) > options_.keyframes.max_keyframes) window_.erase(window_.begin());
     result_.num_keyframes = static_cast<int>(window_.size());
-    if (static_cast<int>(window_.size()) >= options_.keyframes.min_keyframes) {
-      Attempt(imu);
-    } else {
+    if (static_cast<int>(window_.size()) < options_.keyframes.min_keyframes) {
       result_.reason = InitFailure::kTooFewKeyframes;
       result_.message =
           std::to_string(window_.size()) + " of " + std::to_string(options_.keyframes.min_keyframes) + " keyframes";
+    } else if (keyframes_before_attempt_ > 0) {
+      --keyframes_before_attempt_;
+    } else {
+      Attempt(imu);
     }
   }
   const double trying_s = frame.t - *trying_since_t_;
@@ -201,6 +204,11 @@ bool Initializer::IsKeyframe(const TrackedFrame& frame) const {
          frame.t - last.t >= options_.keyframes.max_interval_s;
 }
 
+void Initializer::BackOff(double sigma_over_gate) {
+  keyframes_before_attempt_ = static_cast<int>(std::floor(options_.convergence.skipped_keyframes_per_sigma_doubling *
+                                                          std::log2(std::max(sigma_over_gate, 1.0))));
+}
+
 bool Initializer::AgreesWith(const InitEstimate& a, const InitEstimate& b) const {
   const ConvergenceOptions& c = options_.convergence;
   if (so3::AngularDistance(a.T_b_c.q(), b.T_b_c.q()) * 180.0 / M_PI > c.max_rotation_change_deg) return false;
@@ -232,7 +240,10 @@ void Initializer::Attempt(const ImuBuffer& imu) {
     result_.reason = reason;
     result_.message = message;
     VLOG(1) << "initializer attempt " << result_.attempts << " after " << result_.data_time_s << " s of data ("
-            << window_.size() << " frames): " << ToString(reason) << ": " << message;
+            << window_.size() << " frames): " << ToString(reason) << ": " << message
+            << (keyframes_before_attempt_ > 0
+                    ? "; no attempt at the next " + std::to_string(keyframes_before_attempt_) + " keyframe(s)"
+                    : "");
     if (reason != InitFailure::kNone && reason != InitFailure::kNotConverged) {
       previous_.reset();
       agreeing_attempts_ = 0;
@@ -340,12 +351,15 @@ void Initializer::Attempt(const ImuBuffer& imu) {
   const double scale_sigma = std::sqrt(std::max(0.0, s3.scale_variance)) / s3.scale;
   if (p_sigma > options_.inertial.max_translation_sigma_m || scale_sigma > options_.inertial.max_scale_relative_sigma) {
     times.refine_ms = MillisecondsSince(stage);
+    BackOff(std::max(p_sigma / options_.inertial.max_translation_sigma_m,
+                     scale_sigma / options_.inertial.max_scale_relative_sigma));
     return finish(InitFailure::kTranslationNotConverged,
                   "sigma p_b_c " + std::to_string(p_sigma) + " m, scale " + std::to_string(100.0 * scale_sigma) + " %");
   }
   const double gravity_sigma_deg = LargestSigma(s3.gravity_covariance) * 180.0 / M_PI;
   if (options_.inertial.max_gravity_sigma_deg > 0.0 && gravity_sigma_deg > options_.inertial.max_gravity_sigma_deg) {
     times.refine_ms = MillisecondsSince(stage);
+    BackOff(gravity_sigma_deg / options_.inertial.max_gravity_sigma_deg);
     return finish(InitFailure::kGravityNotConverged, "sigma gravity " + std::to_string(gravity_sigma_deg) + " deg");
   }
 

@@ -143,7 +143,8 @@ Status ConvergenceOptions::Validate() const {
   Status s = First(
       AtLeast("stable_attempts", stable_attempts, 1), Positive("max_rotation_change_deg", max_rotation_change_deg),
       Positive("max_translation_change_m", max_translation_change_m), Positive("max_td_change_s", max_td_change_s),
-      Positive("max_scale_change_relative", max_scale_change_relative));
+      Positive("max_scale_change_relative", max_scale_change_relative),
+      NonNegative("skipped_keyframes_per_sigma_doubling", skipped_keyframes_per_sigma_doubling));
   if (!s.ok()) return s;
   if (!std::isfinite(max_data_time_s)) return Status::Error("max_data_time_s must be finite");
   return Status::Ok();

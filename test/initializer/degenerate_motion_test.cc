@@ -117,7 +117,8 @@ sim::SimulatedSequence SimulateSpec(const MotionSpec& spec, uint64_t seed, doubl
 
 struct RunOutcome {
   InitResult result;
-  std::map<InitFailure, int> reason_counts;  ///< Frames after which each reason was reported.
+  /// Attempts that ended with each reason (a frame without an attempt keeps the last one's reason).
+  std::map<InitFailure, int> reason_counts;
   int frames = 0;
   int static_frames = 0;  ///< Frames after which the status was kStaticWaitingForMotion.
 };
@@ -135,6 +136,7 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq) {
   size_t next_imu = 0;
   ImuBuffer buffer;
   RunOutcome run;
+  int attempts_seen = 0;
   for (const sim::FeatureFrame* frame : seq.CameraFrames(0)) {
     const double t = seq.ToSeconds(frame->t_ns);
     for (; next_imu < imu.size() && imu[next_imu].t <= t; ++next_imu) {
@@ -142,7 +144,8 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq) {
     }
     EXPECT_TRUE(init->AddFrame(sim::ToTrackedFrame(seq, *frame, *camera, sim::PixelSource::kNoisy), buffer).ok());
     const InitResult& r = init->result();
-    ++run.reason_counts[r.reason];
+    if (r.attempts > attempts_seen) ++run.reason_counts[r.reason];
+    attempts_seen = r.attempts;
     ++run.frames;
     if (r.status == InitStatus::kStaticWaitingForMotion) ++run.static_frames;
     if (init->done()) break;
@@ -151,8 +154,8 @@ RunOutcome RunInitializer(const sim::SimulatedSequence& seq) {
   return run;
 }
 
-// The failure reported after most frames, besides waiting for keyframes and the final time-out:
-// what kept the initializer from handing over.
+// The failure most attempts ended with, besides the final time-out: what kept the initializer from
+// handing over.
 InitFailure DominantReason(const RunOutcome& run) {
   InitFailure dominant = InitFailure::kNone;
   int most = 0;

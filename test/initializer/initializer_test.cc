@@ -210,6 +210,24 @@ TEST(GravityGate, HandsOverOnlyOnceTheTiltIsCertainEnough) {
   EXPECT_NE(never.result.message.find("gravity_not_converged"), std::string::npos) << never.result.message;
 }
 
+// Attempts far above a sigma gate are followed by keyframes without an attempt; those attempts
+// would have failed anyway, so the hand-over is the one of attempting at every keyframe.
+TEST(AttemptBackOff, SkipsHopelessAttemptsAndHandsOverTheSame) {
+  const sim::SimulatedSequence seq = test::HuangSequence(0.05, 12);
+  InitializerOptions every_keyframe = TestOptions();
+  every_keyframe.convergence.skipped_keyframes_per_sigma_doubling = 0.0;
+  const InitResult every = RunInitializer(seq, 0.0, every_keyframe, false).result;
+  const InitResult backed_off = RunInitializer(seq, 0.0, TestOptions(), false).result;
+  std::printf("attempts: %d at every keyframe, %d with the back-off\n", every.attempts, backed_off.attempts);
+  ASSERT_EQ(every.status, InitStatus::kSucceeded) << every.message;
+  ASSERT_EQ(backed_off.status, InitStatus::kSucceeded) << backed_off.message;
+  EXPECT_LT(backed_off.attempts, every.attempts);
+  EXPECT_LT(backed_off.total_compute_ms, every.total_compute_ms);
+  EXPECT_EQ(backed_off.data_time_s, every.data_time_s);
+  EXPECT_EQ(backed_off.estimate->T_b_c.p(), every.estimate->T_b_c.p());
+  EXPECT_EQ(backed_off.estimate->td, every.estimate->td);
+}
+
 std::string PipelineCaseName(const ::testing::TestParamInfo<PipelineCase>& param_info) {
   return test::TdSeedName(param_info.param.td, param_info.param.seed);
 }

@@ -115,14 +115,11 @@ class Initializer {
 
   Initializer(const InitializerOptions& options, const SensorModel& sensors) : options_(options), sensors_(sensors) {}
 
-  struct Candidate {
-    InitEstimate estimate;
-    bool valid = false;
-  };
-
   bool UpdateStatic(const TrackedFrame& frame, const ImuBuffer& imu);
   bool IsKeyframe(const TrackedFrame& frame) const;
   void Attempt(const ImuBuffer& imu);
+  /// A sigma gate failed by `sigma / gate`: sets the keyframes without an attempt that follow.
+  void BackOff(double sigma_over_gate);
   bool AgreesWith(const InitEstimate& a, const InitEstimate& b) const;
 
   InitializerOptions options_;
@@ -143,6 +140,8 @@ class Initializer {
   double static_last_imu_t_ = -1e300;
   std::optional<InitEstimate> previous_;
   int agreeing_attempts_ = 0;
+  /// Keyframes still to be added before the next attempt (ConvergenceOptions, sigma back-off).
+  int keyframes_before_attempt_ = 0;
 };
 
 }  // namespace vio

@@ -155,6 +155,12 @@ struct ConvergenceOptions {
   /// waiting for more excitation, counted from the first frame or the last static one: standing on
   /// the pad longer than this does not fail the take-off; <= 0 waits forever.
   double max_data_time_s = 0.0;
+  /// After an attempt fails a sigma gate (translation, scale or gravity tilt) by the ratio r of the
+  /// sigma to its gate, the next floor(this * log2(r)) keyframes get no attempt: 3 skipped at 14x
+  /// the gate, none within 2x. An attempt costs 40-120 ms and, on a moving start, the sigma falls by
+  /// about a quarter per keyframe, so the skipped keyframes stay well below those the gate still
+  /// needs. 0 = attempt at every keyframe.
+  double skipped_keyframes_per_sigma_doubling = 1.0;
 
   Status Validate() const;
 };
