@@ -38,6 +38,19 @@
 # 11-16 ms with 12, 16-18 ms with 18, 22-25 ms with 20 (p99 25-44, 43-48, 59-72 ms), so 15 is the
 # trade here; raise it where the processor has the room. On the simulated default sequence 15
 # keyframes give ATE -17 % over 12 seeds and a tracking-frame p99 30 % higher than 10.
+#
+# Bias random walks 75x (gyroscope) and 10x (accelerometer) the datasheet's: the real V1_01 IMU's
+# biases wander as a first-order Gauss-Markov process (correlation time 1 s, 1.3e-3 rad/s and 0.025
+# m/s^2; configs/sim/euroc_room_real_imu_model.yaml's fit), whose change over 0.3-1 s (IMU factors
+# join keyframes a few frames apart) is that of a random walk 74-87x and 9-11x the datasheet's.
+# Window estimator, shifts 0 and +-100 ms, means (2026-12-24): V1_01 ATE 0.0618 -> 0.0521 m, V1_02
+# 0.0331 -> 0.0308 m, a rendered V1_02 with that fitted error model (vio_sim --scenario
+# configs/sim/euroc_room_real_imu_model.yaml) 0.0275 -> 0.0245 m; init bench unchanged (V1_01 79 ->
+# 81 %, V1_02 100 %). Other pairs tried (gyro/accel): 5/5 0.0524 / 0.0305, 30/10 0.0516 / 0.0333,
+# 30/5 0.0519 / 0.0324, 30/3 0.0528 / 0.0333, 10/5 0.0487 / 0.0321 m (V1_01 / V1_02).
+# The MSCKF (--backend msckf) answers unevenly: V1_01 0.0870 -> 0.0803 m and the rendered model
+# 0.0374 -> 0.0256 m (shift 0), but V1_02 0.030 -> 0.045 m at every shift; with it on such data, 1
+# and 1 are the safer choice.
 backend:
   estimator:
     window_size: 15
@@ -52,6 +65,6 @@ initializer:
 
 imu:
   gyro_noise_density_scale: 8.0
-  gyro_random_walk_scale: 1.0
+  gyro_random_walk_scale: 75.0
   accel_noise_density_scale: 10.0
-  accel_random_walk_scale: 1.0
+  accel_random_walk_scale: 10.0

@@ -139,6 +139,8 @@ TEST(OptionsPipeline, RealImuPresetChangesOnlyImuNoiseKeyframesInertialGatesAndW
   ASSERT_TRUE(preset.ok()) << preset.status().message();
   EXPECT_GT(preset->imu_noise_scale.accel_noise_density, 1.0);
   EXPECT_GT(preset->imu_noise_scale.gyro_noise_density, 1.0);
+  EXPECT_GT(preset->imu_noise_scale.accel_random_walk, 1.0);
+  EXPECT_GT(preset->imu_noise_scale.gyro_random_walk, 1.0);
   EXPECT_GT(preset->initializer.inertial.max_translation_sigma_m,
             PipelineOptions().initializer.inertial.max_translation_sigma_m);
   PipelineOptions same = *preset;
