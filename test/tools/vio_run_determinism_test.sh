@@ -4,8 +4,10 @@
 # Renders 12 s of Huang et al.'s circle and runs vio_run on it twice in separate processes that
 # differ in everything that must not change the result: the image prefetch thread (4 images ahead
 # vs decoding on the pipeline's thread) and the heap layout (malloc's mmap threshold). CONFIG has no
-# wall-clock cap on the solver, so the machine's load cannot change the result either. The
-# trajectories and calibrations must be byte-identical. Then the staged frontend: one thread with
+# wall-clock cap on the solver, so the machine's load cannot change the result either; the second
+# run gets the same from the code defaults and --max_solver_time_s 0 instead (CONFIG is the defaults
+# with that one key), so the flag must do what the key does. The trajectories and calibrations must
+# be byte-identical. Then the staged frontend: one thread with
 # --frontend_prediction_lag 3 against two threads (--pipeline_threads 2, which sets lag 3: the
 # frontends of frames k+1 .. k+3 on their own thread while the estimator takes frame k), likewise
 # byte-identical.
@@ -19,7 +21,7 @@ trap 'rm -rf "$work"' EXIT
 GLIBC_TUNABLES=glibc.malloc.mmap_threshold=65536 "$run" --dataset "$work/sequence" --out "$work/a" \
   --config "$config" --prefetch_images 4 > /dev/null 2> "$work/a.log" || { tail -n 40 "$work/a.log"; exit 1; }
 GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 "$run" --dataset "$work/sequence" --out "$work/b" \
-  --config "$config" --prefetch_images 0 > /dev/null 2> "$work/b.log" || { tail -n 40 "$work/b.log"; exit 1; }
+  --max_solver_time_s 0 --prefetch_images 0 > /dev/null 2> "$work/b.log" || { tail -n 40 "$work/b.log"; exit 1; }
 
 tracked=$(($(wc -l < "$work/a/trajectory.tum") - 1))
 [ "$tracked" -gt 50 ] || { echo "only $tracked estimates: nothing to compare"; exit 1; }

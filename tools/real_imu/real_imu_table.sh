@@ -13,7 +13,8 @@
 # A real-IMU hybrid is written on the IMU's clock (vio/sim/recorded_imu.h: the groundtruth is ~1.0 ms
 # late against the gyro and is moved onto the IMU clock), so truth.yaml's td is the true one.
 # Then, one job at a time under `nice`: vio_run at camera-stamp shifts SHIFTS_MS with no prior on
-# extrinsics or td (repeat r adds r microseconds to the shift: one run's ATE varies by 20-30 % with
+# extrinsics or td and no wall-clock cap on the solves (--max_solver_time_s 0: the machine's load
+# cannot change a figure) (repeat r adds r microseconds to the shift: one run's ATE varies by 20-30 % with
 # rounding, see tools/run/sweep/shift_sweep.sh), and vio_init_bench from the platform's motion start
 # every START_EVERY_S s with a WINDOW_S window at the shifts of SHIFTS_MS. Prints the vio_run table
 # per sequence and shift with means over shifts, and the initializer table per sequence
@@ -80,7 +81,7 @@ for name in $sequences; do
       rm -rf "$dir" && mkdir -p "$dir"
       echo "$(date -u +%H:%M:%S) vio_run $name shift $run_shift ms" >&2
       nice -n 5 "$build/tools/run/vio_run" --dataset "$sequences_dir/$name" --out "$dir" --config "$config" \
-        --time_shift_ms "$run_shift" > "$dir/stdout.log" 2> "$dir/vio_run.log" ||
+        --time_shift_ms "$run_shift" --max_solver_time_s 0 > "$dir/stdout.log" 2> "$dir/vio_run.log" ||
         echo "vio_run $name $run_shift failed, see $dir/vio_run.log" >&2
     done
   done

@@ -3,7 +3,7 @@
 //
 //   vio_run --dataset DIR --out DIR [--config FILE] [--backend window|msckf] [--cameras cam0,...]
 //           [--time_shift_ms X] [--max_seconds S] [--prefetch_images N] [--pipeline_threads 1|2]
-//           [--frontend_prediction_lag 0..4]
+//           [--frontend_prediction_lag 0..4] [--max_solver_time_s S]
 //
 // Images are decoded N ahead on a worker thread (default 4), as a camera driver would hand them
 // over decoded; --prefetch_images 0 decodes them on the pipeline's thread (the one-core figure).
@@ -106,6 +106,9 @@ DEFINE_int32(pipeline_threads, 1,
              "1: the pipeline on the replay's thread; 2: a vio::Runtime with the frontend on its own thread (sets "
              "staging.frontend_prediction_lag 3 when it is 0)");
 DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 to 4; -1 = the config's");
+DEFINE_double(max_solver_time_s, -1.0,
+              "backend.estimator.max_solver_time_s: wall-clock cap per solve (s), 0 = none, so that the "
+              "machine's load cannot change the result; -1 = the config's");
 DEFINE_int32(max_queued_images, 2, "--pipeline_threads 2: frames waiting for the worker before the replay waits");
 DEFINE_int32(max_queued_imu, 100,
              "--pipeline_threads 2: IMU samples waiting for the worker before the replay waits (100: 0.5 s at 200 Hz, "
@@ -444,6 +447,9 @@ Status Run() {
     return Status::Error("--frontend_prediction_lag: 0 to " + std::to_string(vio::kMaxFrontendPredictionLag) +
                          ", or -1 (the config's)");
   }
+  if (!std::isfinite(FLAGS_max_solver_time_s) || (FLAGS_max_solver_time_s < 0.0 && FLAGS_max_solver_time_s != -1.0)) {
+    return Status::Error("--max_solver_time_s: >= 0, or -1 (the config's)");
+  }
   if (FLAGS_max_queued_images < 1) return Status::Error("--max_queued_images must be >= 1");
   if (FLAGS_max_queued_imu < 1) return Status::Error("--max_queued_imu must be >= 1");
   if (!(FLAGS_replay_rate >= 0.0)) return Status::Error("--replay_rate must be >= 0");
@@ -457,6 +463,7 @@ Status Run() {
     options->estimator = *kind;
   }
   if (FLAGS_frontend_prediction_lag >= 0) options->staging.frontend_prediction_lag = FLAGS_frontend_prediction_lag;
+  if (FLAGS_max_solver_time_s >= 0.0) options->backend.estimator.max_solver_time_s = FLAGS_max_solver_time_s;
   if (FLAGS_pipeline_threads == 2 && options->staging.frontend_prediction_lag < 1) {
     if (FLAGS_frontend_prediction_lag == 0)
       return Status::Error("--pipeline_threads 2 needs frontend_prediction_lag >= 1");
