@@ -10,8 +10,8 @@
 #   V1_02_sim   39 s of V1_02 motion with the simulated IMU; config configs/euroc_mono.yaml
 #   V1_02_real  the same images with the real EuRoC V1_02 IMU (vio_sim --imu_from); config
 #               configs/euroc_mono_real_imu.yaml
-# Both without the solver's wall-clock cap (max_solver_time_s 0), so that the machine's load does
-# not change the results. Each fault is applied alone with vio_faults' defaults (faults in time at
+# Both without the solver's wall-clock cap (vio_run --max_solver_time_s 0), so that the machine's
+# load does not change the results. Each fault is applied alone with vio_faults' defaults (faults in time at
 # the middle of the image span, seed 1). Writes OUT_DIR/fault_table.csv and fault_table.md; ATE
 # "whole" is one SE(3) alignment over every tracked state (the run's trajectory.tum), "segment" the
 # longest tracking segment's; the ratio is whole / the clean run's whole.
@@ -34,7 +34,7 @@ max_seconds=${MAX_SECONDS:-0}
 keep_runs=${KEEP_RUNS:-0}
 data=../shared/data
 v102_gt=$data/kimera_online_alignment/mav0/gt0/data.csv
-mkdir -p "$sequences_dir" "$out/runs" "$out/configs"
+mkdir -p "$sequences_dir" "$out/runs"
 
 sim_args() {
   case $1 in
@@ -49,20 +49,6 @@ base_config() {
     *) echo configs/euroc_mono.yaml ;;
   esac
 }
-# CONFIG with max_solver_time_s 0: the defaults' uncapped twin, or a preset without a backend:
-# section with one added (a second backend: key would not be read).
-uncapped() {
-  if [[ $1 == configs/euroc_mono.yaml ]]; then
-    cat configs/batch/uncapped_solver.yaml
-  elif grep -q '^backend:' "$1"; then
-    echo "uncapped: $1 has a backend: section; add max_solver_time_s: 0 to it by hand" >&2
-    return 1
-  else
-    cat "$1"
-    printf '\nbackend:\n  estimator:\n    max_solver_time_s: 0.0\n'
-  fi
-}
-
 for name in $sequences; do
   [[ ${TABLE_ONLY:-0} == 1 ]] && break
   root=$sequences_dir/$name
@@ -75,9 +61,7 @@ for name in $sequences; do
       { echo "render of $name failed, see $sequences_dir/render_$name.log" >&2; exit 1; }
     mv "$root.partial" "$root"
   fi
-  # The sequence's config without the wall-clock cap.
-  config=$out/configs/$name.yaml
-  uncapped "$(base_config "$name")" > "$config"
+  config=$(base_config "$name")
   for fault in clean $faults; do
     dir=$out/runs/${name}_$fault
     [[ $keep_runs == 1 && -f $dir/run/summary.json ]] && continue
@@ -91,7 +75,7 @@ for name in $sequences; do
     echo "$(date -u +%H:%M:%S) vio_run $name $fault (load: $(cut -d' ' -f1-3 /proc/loadavg))" >&2
     status=0
     nice -n 5 "$build/tools/run/vio_run" --dataset "$dataset" --out "$dir/run" --config "$config" \
-      --max_seconds "$max_seconds" > "$dir/run.txt" 2> "$dir/run.log" || status=$?
+      --max_seconds "$max_seconds" --max_solver_time_s 0 > "$dir/run.txt" 2> "$dir/run.log" || status=$?
     echo "$status" > "$dir/exit_status"
   done
 done

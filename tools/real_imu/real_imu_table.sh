@@ -14,8 +14,8 @@
 # late against the gyro and is moved onto the IMU clock), so truth.yaml's td is the true one.
 # Then, one job at a time under `nice`: vio_run at camera-stamp shifts SHIFTS_MS with no prior on
 # extrinsics or td and no wall-clock cap on the solves (--max_solver_time_s 0: the machine's load
-# cannot change a figure) (repeat r adds r microseconds to the shift: one run's ATE varies by 20-30 % with
-# rounding, see tools/run/sweep/shift_sweep.sh), and vio_init_bench from the platform's motion start
+# cannot change a figure; repeat r adds r microseconds to the shift: one run's ATE varies by 20-30 %
+# with rounding, see tools/run/sweep/shift_sweep.sh), and vio_init_bench from the platform's motion start
 # every START_EVERY_S s with a WINDOW_S window at the shifts of SHIFTS_MS. Prints the vio_run table
 # per sequence and shift with means over shifts, and the initializer table per sequence
 # (tools/init_bench/bench_table.py).
