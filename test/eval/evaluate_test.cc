@@ -52,6 +52,7 @@ TEST(EvaluateTrajectory, AlignsAScaledEstimateWithDifferentStampsAndReportsScale
   EXPECT_EQ(se3->transform.scale, 1.0);
   EXPECT_NEAR(se3->sim3_scale, 1.25, 1e-12);  // reported whatever the alignment
   EXPECT_GT(se3->ate.translation_m.rmse, 0.1);
+  EXPECT_LT(se3->sim3_ate_rmse_m, 1e-9);  // the whole SE(3) error is the scale's
 
   options.max_dt_ns = 2'000'000;
   const StatusOr<EvaluationResult> none = EvaluateTrajectory(gt, estimate, options);
@@ -68,7 +69,7 @@ TEST(EvaluateTrajectory, JsonHasUnitsInKeysAndNullForMissingValues) {
   const io::Json json = ToJson(*result);
   for (const char* key : {"ate_rmse_m", "ate_mean_m", "ate_median_m", "ate_std_m", "ate_min_m", "ate_max_m",
                           "ate_rot_rmse_deg", "matched_poses", "alignment", "scale", "sim3_scale",
-                          "scale_error_percent", "path_length_m", "alignment_transform", "rpe"}) {
+                          "scale_error_percent", "sim3_ate_rmse_m", "path_length_m", "alignment_transform", "rpe"}) {
     EXPECT_NE(json.Find(key), nullptr) << key;
   }
   const std::string text = json.Dump();

@@ -6,7 +6,8 @@
         faster than 10 deg/s (rendered groundtruth), i.e. the end of a static start
     real_imu_table.py runs OUT SEQUENCES_DIR "NAMES" "SHIFTS" REPEATS
         the vio_run table: per sequence and shift (means over repeats) data until initialized, the
-        same counted from the motion start, ATE, final extrinsic rotation error, td error, extrinsic
+        same counted from the motion start, ATE (SE3), the trajectory's scale error and the ATE under a
+        Sim3 fit, final extrinsic rotation error, td error, extrinsic
         translation error and resets; then per sequence the means over shifts. Writes OUT/runs.csv.
 """
 import csv
@@ -77,13 +78,15 @@ def runs(out, sequences_dir, names, shifts, repeats):
                     row.update(initialized=get(j, "init", "initialized"), init_data_s=init_s,
                                init_after_motion_s=None if init_s is None else init_s - start,
                                ate_m=get(j, "evaluation", "ate_rmse_m"),
+                               scale_err_pct=get(j, "evaluation", "scale_error_percent"),
+                               ate_sim3_m=get(j, "evaluation", "sim3_ate_rmse_m"),
                                rot_err_deg=get(j, "calibration_error", "rotation_deg"),
                                td_err_ms=get(j, "calibration_error", "td_ms"),
                                trans_err_cm=None if trans is None else 100.0 * trans,
                                resets=j.get("resets"), x_real_time=get(j, "speed", "x_real_time"))
                 rows.append(row)
     columns = ["sequence", "shift_ms", "repeat", "motion_start_s", "initialized", "init_data_s",
-               "init_after_motion_s", "ate_m", "rot_err_deg", "td_err_ms", "trans_err_cm", "resets", "x_real_time"]
+               "init_after_motion_s", "ate_m", "scale_err_pct", "ate_sim3_m", "rot_err_deg", "td_err_ms", "trans_err_cm", "resets", "x_real_time"]
     with open(os.path.join(out, "runs.csv"), "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns, restval="")
         w.writeheader()
@@ -92,6 +95,8 @@ def runs(out, sequences_dir, names, shifts, repeats):
     metrics = [("data until initialized s", "init_data_s", "{:.1f}"),
                ("initialized after motion start s", "init_after_motion_s", "{:.1f}"),
                ("ATE m (SE3)", "ate_m", "{:.4f}"),
+               ("trajectory scale error % (Sim3 fit; + = too small)", "scale_err_pct", "{:+.2f}"),
+               ("ATE m (Sim3)", "ate_sim3_m", "{:.4f}"),
                ("final extrinsic rotation error deg", "rot_err_deg", "{:.3f}"),
                ("td error ms", "td_err_ms", "{:+.2f}"),
                ("extrinsic translation error cm", "trans_err_cm", "{:.1f}"),
@@ -111,15 +116,18 @@ def runs(out, sequences_dir, names, shifts, repeats):
     print()
     print("Means over shifts (|td error|):")
     print()
-    print("| sequence | init after motion s | ATE m | rot deg | abs td ms | trans cm | resets (total) | runs |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| sequence | init after motion s | ATE m | scale % | ATE Sim3 m | rot deg | abs td ms | trans cm | resets (total) "
+          "| runs |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for n in names:
         group = [r for r in rows if r["sequence"] == n]
         td = [abs(r["td_err_ms"]) for r in group if r.get("td_err_ms") is not None]
         resets = [r["resets"] for r in group if r.get("resets") is not None]
-        print("| %s | %s | %s | %s | %s | %s | %d | %d |" % (
+        print("| %s | %s | %s | %s | %s | %s | %s | %s | %d | %d |" % (
             n, fmt(mean([r.get("init_after_motion_s") for r in group]), "{:.1f}"),
-            fmt(mean([r.get("ate_m") for r in group]), "{:.4f}"), fmt(mean([r.get("rot_err_deg") for r in group]), "{:.3f}"),
+            fmt(mean([r.get("ate_m") for r in group]), "{:.4f}"),
+            fmt(mean([r.get("scale_err_pct") for r in group]), "{:+.2f}"),
+            fmt(mean([r.get("ate_sim3_m") for r in group]), "{:.4f}"), fmt(mean([r.get("rot_err_deg") for r in group]), "{:.3f}"),
             fmt(mean(td), "{:.2f}"), fmt(mean([r.get("trans_err_cm") for r in group]), "{:.1f}"), sum(resets),
             len([r for r in group if r.get("initialized") is not None])))
 

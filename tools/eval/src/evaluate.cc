@@ -74,6 +74,8 @@ StatusOr<EvaluationResult> EvaluateTrajectory(const io::Trajectory& groundtruth,
   const StatusOr<Similarity> sim3 = AlignTrajectories(matched, AlignmentMode::kSim3);
   result.sim3_scale = sim3.ok() ? sim3->scale : std::numeric_limits<double>::quiet_NaN();
   result.scale_error_percent = (result.sim3_scale - 1.0) * 100.0;
+  result.sim3_ate_rmse_m = sim3.ok() ? ComputeAte(matched.groundtruth, sim3->Apply(matched.estimate)).translation_m.rmse
+                                     : std::numeric_limits<double>::quiet_NaN();
   result.path_length_m = PathLength(matched.groundtruth);
 
   const io::Trajectory aligned_matches = result.transform.Apply(matched.estimate);
@@ -97,6 +99,7 @@ io::Json ToJson(const EvaluationResult& result) {
   json.Set("scale", result.transform.scale);
   json.Set("sim3_scale", result.sim3_scale);
   json.Set("scale_error_percent", result.scale_error_percent);
+  json.Set("sim3_ate_rmse_m", result.sim3_ate_rmse_m);
   json.Set("path_length_m", result.path_length_m);
   const Eigen::Quaterniond& q = result.transform.T_g_e.q();
   const Eigen::Vector3d& p = result.transform.T_g_e.p();
@@ -126,7 +129,8 @@ std::string FormatReport(const EvaluationResult& result) {
           ", max |dt| " + Format("%.3f", result.max_abs_dt_ns / kNsPerMs) + " ms)\n";
   text += "path length " + Format("%.3f", result.path_length_m) + " m   applied scale " +
           Format("%.6f", result.transform.scale) + "   sim3 scale " + Format("%.6f", result.sim3_scale) + " (error " +
-          Format("%+.3f", result.scale_error_percent) + " %)\n\n";
+          Format("%+.3f", result.scale_error_percent) + " %, ATE rmse under it " +
+          Format("%.6f", result.sim3_ate_rmse_m) + " m)\n\n";
   std::string header(kNameWidth, ' ');
   for (const char* column : {"rmse", "mean", "median", "std", "min", "max"}) {
     char cell[16];

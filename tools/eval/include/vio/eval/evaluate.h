@@ -34,6 +34,9 @@ struct EvaluationResult {
   /// degenerate. A scale > 1 means the estimate is too small.
   double sim3_scale = 0.0;
   double scale_error_percent = 0.0;
+  /// RMSE of the ATE translation under that Sim(3) fit (NaN when it is degenerate): the error left
+  /// when a global scale error is forgiven.
+  double sim3_ate_rmse_m = 0.0;
   /// Ground-truth path length over the pairs, metres.
   double path_length_m = 0.0;
   AbsoluteError ate;
@@ -46,7 +49,8 @@ StatusOr<EvaluationResult> EvaluateTrajectory(const io::Trajectory& groundtruth,
                                               const EvaluationOptions& options);
 
 /// Flat keys with units: ate_rmse_m, ate_mean_m, ..., matched_poses, alignment, scale, sim3_scale,
-/// scale_error_percent, and "rpe": [{length_m, pairs, trans_rmse_m, trans_mean_percent, rot_mean_deg, ...}].
+/// scale_error_percent, sim3_ate_rmse_m, and
+/// "rpe": [{length_m, pairs, trans_rmse_m, trans_mean_percent, rot_mean_deg, ...}].
 io::Json ToJson(const EvaluationResult& result);
 
 /// A human-readable table of the same figures.
