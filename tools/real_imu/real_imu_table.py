@@ -9,6 +9,7 @@
         same counted from the motion start, ATE (SE3), the trajectory's scale error and the ATE under a
         Sim3 fit, final extrinsic rotation error, td error, extrinsic
         translation error and resets; then per sequence the means over shifts. Writes OUT/runs.csv.
+        With OpenVINS runs in OUT/openvins/NAME/ate.json, a table of both at shift 0.
 """
 import csv
 import json
@@ -130,6 +131,28 @@ def runs(out, sequences_dir, names, shifts, repeats):
             fmt(mean([r.get("ate_sim3_m") for r in group]), "{:.4f}"), fmt(mean([r.get("rot_err_deg") for r in group]), "{:.3f}"),
             fmt(mean(td), "{:.2f}"), fmt(mean([r.get("trans_err_cm") for r in group]), "{:.1f}"), sum(resets),
             len([r for r in group if r.get("initialized") is not None])))
+    peer_table(out, names, rows)
+
+
+def peer_table(out, names, rows):
+    """OpenVINS (OUT/openvins/NAME/ate.json, shift 0) next to vio_run's shift-0 runs, if it ran."""
+    peers = {n: os.path.join(out, "openvins", n, "ate.json") for n in names}
+    peers = {n: json.load(open(p)) for n, p in peers.items() if os.path.exists(p)}
+    if not peers:
+        return
+    print()
+    print("Side by side at shift 0 (OpenVINS: the true extrinsic and intrinsics as prior, td prior 0, online "
+          "calibration; vio_run: no prior; scale error + = too small):")
+    print()
+    print("| sequence | OpenVINS ATE m (SE3) | scale % | ATE m (Sim3) | vio_run ATE m (SE3) | scale % | ATE m (Sim3) |")
+    print("|---|---|---|---|---|---|---|")
+    for n, ov in peers.items():
+        ours = [r for r in rows if r["sequence"] == n and r["shift_ms"] == 0.0]
+        print("| %s | %s | %s | %s | %s | %s | %s |" % (
+            n, fmt(ov.get("ate_rmse_m"), "{:.4f}"), fmt(ov.get("scale_error_percent"), "{:+.2f}"),
+            fmt(ov.get("sim3_ate_rmse_m"), "{:.4f}"), fmt(mean([r.get("ate_m") for r in ours]), "{:.4f}"),
+            fmt(mean([r.get("scale_err_pct") for r in ours]), "{:+.2f}"),
+            fmt(mean([r.get("ate_sim3_m") for r in ours]), "{:.4f}")))
 
 
 def main(argv):

@@ -25,10 +25,14 @@
 # rendered T_b_c (issue 12: this project and OpenVINS agree with each other within 1 cm there), so
 # only rotation, td, scale and gravity are judged as usual.
 #
+# With OV_PEER_DIR (the OpenVINS peer harness, ../shared/peers/openvins) and OV_WORK (its build), also
+# OpenVINS at shift 0 on every sequence (run.sh variant A: the true extrinsic and intrinsics as prior,
+# td prior 0, online calibration), scored by vio_eval like vio_run, and a side-by-side table.
+#
 # Environment (defaults in brackets): SEQUENCES_DIR [OUT_DIR/sequences], SEQUENCES [V1_01_real
 # V1_01_sim V1_02_real V1_02_sim], SHIFTS_MS [0 100 -100], REPEATS [1], START_EVERY_S [4],
 # WINDOW_S [10], CONFIG [configs/euroc_mono.yaml], KEEP_RUNS [0; 1 reuses a run whose summary exists],
-# SKIP_INIT_BENCH [0], MAX_TRANS_ERR_M [0.1].
+# SKIP_INIT_BENCH [0], MAX_TRANS_ERR_M [0.1], OV_PEER_DIR [unset: no OpenVINS], OV_WORK.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-build}
@@ -99,6 +103,23 @@ if [[ $skip_init_bench != 1 ]]; then
       > "$out/init/$name.log" 2>&1 ||
       echo "vio_init_bench $name failed, see $out/init/$name.log" >&2
   done
+fi
+
+ov_driver="${OV_WORK:-${TMPDIR:-/tmp}/ov_peer_work}/build_driver/ov_euroc_driver"
+if [[ -n "${OV_PEER_DIR:-}" && -x "$ov_driver" ]]; then
+  for name in $sequences; do
+    dir=$out/openvins/$name
+    [[ $keep_runs == 1 && -f $dir/ate.json ]] && continue
+    rm -rf "$dir"
+    echo "$(date -u +%H:%M:%S) OpenVINS $name shift 0 ms" >&2
+    nice -n 5 "$OV_PEER_DIR/run.sh" "$sequences_dir/$name" "$dir" A > "$out/openvins_$name.log" 2>&1 ||
+      { echo "OpenVINS $name failed, see $out/openvins_$name.log" >&2; continue; }
+    "$build/tools/eval/vio_eval" --groundtruth "$sequences_dir/$name/mav0/state_groundtruth_estimate0/data.csv" \
+      --estimate "$dir/trajectory.tum" --align se3 --json "$dir/ate.json" > /dev/null 2>> "$out/openvins_$name.log" ||
+      echo "vio_eval of OpenVINS on $name failed, see $out/openvins_$name.log" >&2
+  done
+elif [[ -n "${OV_PEER_DIR:-}" ]]; then
+  echo "OpenVINS skipped: no driver at $ov_driver (run $OV_PEER_DIR/build.sh, set OV_WORK)" >&2
 fi
 
 python3 tools/real_imu/real_imu_table.py runs "$out" "$sequences_dir" "$sequences" "$shifts" "$repeats"
