@@ -174,7 +174,9 @@ TEST(PipelineMultiCamera, EstimatorGetsBothCamerasInStampOrderInitializerCameraZ
     const Received& r = log[i];
     cameras.insert(r.camera);
     EXPECT_GE(r.imu_latest, r.t + (r.camera == 0 ? kTd0 : kTd1)) << i;
-    if (i > 0) EXPECT_LT(std::make_pair(log[i - 1].t, log[i - 1].camera), std::make_pair(r.t, r.camera)) << i;
+    if (i > 0) {
+      EXPECT_LT(std::make_pair(log[i - 1].t, log[i - 1].camera), std::make_pair(r.t, r.camera)) << i;
+    }
     for (const FeatureObservation& f : r.features) {
       EXPECT_EQ(f.camera, r.camera);
       EXPECT_EQ(f.id % 2, r.camera);
@@ -183,11 +185,15 @@ TEST(PipelineMultiCamera, EstimatorGetsBothCamerasInStampOrderInitializerCameraZ
   EXPECT_EQ(cameras, (std::set<int>{0, 1}));
   // Camera 1 alternates with camera 0 at its 25 ms phase.
   for (size_t i = 1; i < log.size(); ++i) {
-    if (log[i].camera != log[i - 1].camera) EXPECT_NEAR(log[i].t - log[i - 1].t, kPhase1, 1e-6) << i;
+    if (log[i].camera != log[i - 1].camera) {
+      EXPECT_NEAR(log[i].t - log[i - 1].t, kPhase1, 1e-6) << i;
+    }
   }
   // Every tracked output carries both cameras' calibration.
   for (const PipelineFrameOutput& o : outputs) {
-    if (o.stage == PipelineStage::kTracking) ASSERT_EQ(o.estimate->cameras.size(), 2u);
+    if (o.stage == PipelineStage::kTracking) {
+      ASSERT_EQ(o.estimate->cameras.size(), 2u);
+    }
   }
 }
 

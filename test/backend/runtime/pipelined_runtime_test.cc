@@ -311,7 +311,9 @@ TEST_F(PipelinedRuntimeTest, AFullQueueRefusesTheNewFrame) {
     if (m.imu) continue;
     const Status s = runtime->PushImage(m.t_cam, m.image);
     EXPECT_EQ(s.ok(), images < 2) << images;
-    if (!s.ok()) EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+    if (!s.ok()) {
+      EXPECT_EQ(s.code(), StatusCode::kUnavailable);
+    }
     if (++images == 4) break;
   }
   EXPECT_EQ(runtime->queued_images(), 2);
