@@ -105,8 +105,8 @@ if [[ $skip_init_bench != 1 ]]; then
   done
 fi
 
-ov_driver="${OV_WORK:-${TMPDIR:-/tmp}/ov_peer_work}/build_driver/ov_euroc_driver"
-if [[ -n "${OV_PEER_DIR:-}" && -x "$ov_driver" ]]; then
+# run.sh finds the peer's build (OV_WORK) itself and says in its log when there is none.
+if [[ -n "${OV_PEER_DIR:-}" ]]; then
   for name in $sequences; do
     dir=$out/openvins/$name
     [[ $keep_runs == 1 && -f $dir/ate.json ]] && continue
@@ -118,8 +118,6 @@ if [[ -n "${OV_PEER_DIR:-}" && -x "$ov_driver" ]]; then
       --estimate "$dir/trajectory.tum" --align se3 --json "$dir/ate.json" > /dev/null 2>> "$out/openvins_$name.log" ||
       echo "vio_eval of OpenVINS on $name failed, see $out/openvins_$name.log" >&2
   done
-elif [[ -n "${OV_PEER_DIR:-}" ]]; then
-  echo "OpenVINS skipped: no driver at $ov_driver (run $OV_PEER_DIR/build.sh, set OV_WORK)" >&2
 fi
 
 python3 tools/real_imu/real_imu_table.py runs "$out" "$sequences_dir" "$sequences" "$shifts" "$repeats"
