@@ -247,8 +247,8 @@ recovery:
   max_carry_s: 10.0                  # carry the last good state at most this long (s); later: a new world frame
 
 # Which estimate the frontend's gyro prior reads (vio::StagingOptions). 0: the newest (the frontend
-# waits for the estimator). L = 1..4: the one L frames before it, so that the frontends of frames
-# k+1 .. k+L run while the estimator takes frame k (vio_run --pipeline_threads 2, which sets 3 when
+# waits for the estimator). L = 1..16: the one L frames before it, so that the frontends of frames
+# k+1 .. k+L run while the estimator takes frame k (vio_run --pipeline_threads 2, which sets 12 when
 # this is 0; vio::RuntimeOptions::pipeline_threads 2 needs L >= 1); one thread with L gives the same
 # outputs as two. L >= 1 takes one camera only.
 staging:

@@ -9,7 +9,7 @@ set_tests_properties(vio_run_end_to_end PROPERTIES TIMEOUT 300)
 
 # Two vio_run processes (prefetch thread on / off, different malloc settings, the uncapped config or
 # --max_solver_time_s 0) on one rendered sequence give byte-identical outputs; so do one thread with
-# --frontend_prediction_lag 3 and two (--pipeline_threads 2).
+# --frontend_prediction_lag 12 and two (--pipeline_threads 2).
 add_test(NAME vio_run_determinism
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/vio_run_determinism_test.sh $<TARGET_FILE:vio_sim_cli> $<TARGET_FILE:vio_run>
           ${PROJECT_SOURCE_DIR}/configs/sim/huang_circle.yaml ${PROJECT_SOURCE_DIR}/configs/batch/uncapped_solver.yaml)

@@ -8,8 +8,8 @@
 # run gets the same from the code defaults and --max_solver_time_s 0 instead (CONFIG is the defaults
 # with that one key), so the flag must do what the key does. The trajectories and calibrations must
 # be byte-identical. Then the staged frontend: one thread with
-# --frontend_prediction_lag 3 against two threads (--pipeline_threads 2, which sets lag 3: the
-# frontends of frames k+1 .. k+3 on their own thread while the estimator takes frame k), likewise
+# --frontend_prediction_lag 12 against two threads (--pipeline_threads 2, which sets lag 12: the
+# frontends of frames k+1 .. k+12 on their own thread while the estimator takes frame k), likewise
 # byte-identical.
 set -euo pipefail
 sim=$1 run=$2 scenario=$3 config=$4
@@ -29,7 +29,7 @@ for file in trajectory.csv trajectory.tum calibration.csv; do
   cmp "$work/a/$file" "$work/b/$file" || { echo "$file differs between the two runs"; exit 1; }
 done
 GLIBC_TUNABLES=glibc.malloc.mmap_threshold=65536 "$run" --dataset "$work/sequence" --out "$work/c" \
-  --config "$config" --prefetch_images 0 --frontend_prediction_lag 3 > /dev/null 2> "$work/c.log" ||
+  --config "$config" --prefetch_images 0 --frontend_prediction_lag 12 > /dev/null 2> "$work/c.log" ||
   { tail -n 40 "$work/c.log"; exit 1; }
 GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 "$run" --dataset "$work/sequence" --out "$work/d" \
   --config "$config" --prefetch_images 4 --pipeline_threads 2 > /dev/null 2> "$work/d.log" ||
@@ -37,6 +37,6 @@ GLIBC_TUNABLES=glibc.malloc.mmap_threshold=4096 "$run" --dataset "$work/sequence
 staged=$(($(wc -l < "$work/c/trajectory.tum") - 1))
 [ "$staged" -gt 50 ] || { echo "only $staged estimates with the lag: nothing to compare"; exit 1; }
 for file in trajectory.csv trajectory.tum calibration.csv; do
-  cmp "$work/c/$file" "$work/d/$file" || { echo "$file differs between one thread and two (lag 3)"; exit 1; }
+  cmp "$work/c/$file" "$work/d/$file" || { echo "$file differs between one thread and two (lag 12)"; exit 1; }
 done
 echo "$tracked estimates, trajectory and calibration byte-identical; with the lag, one thread and two too"

@@ -16,7 +16,7 @@
 #
 # SEQUENCE_DIR defaults to the default sequence (rendered into OUT_DIR/sequence when missing, as
 # scripts/run_default.sh makes it). Environment: CPU0 [0], CPU1 [1], REPEATS [1] (the three runs
-# repeated in turn), LAG [3] (vio_run's two-thread default), LIVE [1] (0: no real-time runs), CONFIG [configs/batch/uncapped_solver.yaml] (no wall-clock solver cap, so that
+# repeated in turn), LAG [12] (vio_run's two-thread default), LIVE [1] (0: no real-time runs), CONFIG [configs/batch/uncapped_solver.yaml] (no wall-clock solver cap, so that
 # the estimates do not depend on the load).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -26,7 +26,7 @@ seq=${2:-$out/sequence}
 cpu0=${CPU0:-0}
 cpu1=${CPU1:-1}
 repeats=${REPEATS:-1}
-lag=${LAG:-3}
+lag=${LAG:-12}
 config=${CONFIG:-configs/batch/uncapped_solver.yaml}
 mkdir -p "$out"
 
@@ -83,3 +83,18 @@ PY
     echo "repeat $r: two-thread trajectory.tum DIFFERS from the one-thread one with lag $lag"
   fi
 done
+# This host's speed per core drifts by up to 30 % within minutes, so single repeats scatter: the
+# medians over the repeats are the figure to quote.
+python3 - "$out" "$repeats" <<'PY'
+import json, statistics, sys
+
+out, repeats = sys.argv[1], int(sys.argv[2])
+fps = {m: [json.load(open("%s/%s.%d/summary.json" % (out, m, r)))["speed"]["frames_per_s"] for r in range(1, repeats + 1)]
+       for m in ("one_core", "two_cores")}
+ratios = [t / o for t, o in zip(fps["two_cores"], fps["one_core"])]
+print("over %d repeats: one core median %.1f frames/s, two cores %.1f; ratio of the medians %.2fx, median of the "
+      "per-repeat ratios %.2fx (range %.2f-%.2fx)"
+      % (repeats, statistics.median(fps["one_core"]), statistics.median(fps["two_cores"]),
+         statistics.median(fps["two_cores"]) / statistics.median(fps["one_core"]), statistics.median(ratios),
+         min(ratios), max(ratios)))
+PY

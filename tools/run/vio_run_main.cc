@@ -3,13 +3,13 @@
 //
 //   vio_run --dataset DIR --out DIR [--config FILE] [--backend window|msckf] [--cameras cam0,...]
 //           [--time_shift_ms X] [--max_seconds S] [--prefetch_images N] [--pipeline_threads 1|2]
-//           [--frontend_prediction_lag 0..4] [--max_solver_time_s S]
+//           [--frontend_prediction_lag 0..16] [--max_solver_time_s S]
 //
 // Images are decoded N ahead on a worker thread (default 4), as a camera driver would hand them
 // over decoded; --prefetch_images 0 decodes them on the pipeline's thread (the one-core figure).
 // --pipeline_threads 1 (default) runs the pipeline on the replay's thread; 2 runs it in a
 // vio::Runtime with the frontend on a thread of its own (the frontends of frames k+1 .. k+L while the
-// estimator takes frame k), which needs staging.frontend_prediction_lag L >= 1 and sets 3 when the
+// estimator takes frame k), which needs staging.frontend_prediction_lag L >= 1 and sets 12 when the
 // config has 0; the replay waits for room in the runtime's queues (--max_queued_images,
 // --max_queued_imu), so nothing is dropped and the outputs equal those of --pipeline_threads 1 with
 // the same --frontend_prediction_lag. summary.json's speed
@@ -93,10 +93,12 @@ DEFINE_string(cameras, "cam0",
               "Dataset cameras to use, comma-separated (cam0,cam1,...); the first is the pipeline's camera 0");
 DEFINE_double(time_shift_ms, 0.0, "Added to every camera stamp (ms); the true td changes by minus this");
 DEFINE_double(max_seconds, 0.0, "Stop after this much camera data (s); 0 = the whole sequence");
-/// --pipeline_threads 2's lag when the config has none. On the default sequence (2 cores) the
-/// throughput over one thread rose from 1.39x with lag 1 to 1.58x with 3 (no gain beyond): the
-/// frontend thread keeps working through the initializer's long attempts (README, "Two cores").
-constexpr int kTwoThreadLag = 3;
+/// --pipeline_threads 2's lag when the config has none. The frontend thread runs at most this many
+/// frames ahead of the estimator; the initializer's attempts (35-100 ms of one core) outlast a few
+/// frames' frontend steps, so a shallow lag idles that thread through each of them. On the default
+/// sequence (2 cores, ten interleaved repeats) the throughput over one thread rose from 1.49x with
+/// lag 3 to 1.69x with 12 (ratio of the medians; README, "Two cores").
+constexpr int kTwoThreadLag = 12;
 
 DEFINE_double(progress_every_s, 5.0, "Log a progress line every this many seconds of data");
 DEFINE_int32(opencv_threads, 1, "OpenCV worker threads (1 = the single-core figure)");
@@ -104,15 +106,17 @@ DEFINE_int32(prefetch_images, 4,
              "Images decoded ahead on a worker thread (0 = decode on the pipeline's thread: the single-core figure)");
 DEFINE_int32(pipeline_threads, 1,
              "1: the pipeline on the replay's thread; 2: a vio::Runtime with the frontend on its own thread (sets "
-             "staging.frontend_prediction_lag 3 when it is 0)");
-DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 to 4; -1 = the config's");
+             "staging.frontend_prediction_lag 12 when it is 0)");
+DEFINE_int32(frontend_prediction_lag, -1, "staging.frontend_prediction_lag: 0 to 16; -1 = the config's");
 DEFINE_double(max_solver_time_s, -1.0,
               "backend.estimator.max_solver_time_s: wall-clock cap per solve (s), 0 = none, so that the "
               "machine's load cannot change the result; -1 = the config's");
-DEFINE_int32(max_queued_images, 2, "--pipeline_threads 2: frames waiting for the worker before the replay waits");
-DEFINE_int32(max_queued_imu, 100,
-             "--pipeline_threads 2: IMU samples waiting for the worker before the replay waits (100: 0.5 s at 200 Hz, "
-             "enough for the frontend's lead of up to 4 frames plus td)");
+DEFINE_int32(max_queued_images, 0,
+             "--pipeline_threads 2: frames waiting for the worker before the replay waits; 0 = the lag + 2, so that "
+             "the frontend thread can run its whole lag ahead");
+DEFINE_int32(max_queued_imu, 400,
+             "--pipeline_threads 2: IMU samples waiting for the worker before the replay waits (400: 2 s at 200 Hz, "
+             "enough for the frontend's lead of up to 16 frames plus td)");
 DEFINE_double(replay_rate, 0.0,
               "Measurements handed over at this multiple of real time (1 = as a live sensor; the latency figure); 0 = "
               "as fast as the pipeline takes them");
@@ -450,7 +454,7 @@ Status Run() {
   if (!std::isfinite(FLAGS_max_solver_time_s) || (FLAGS_max_solver_time_s < 0.0 && FLAGS_max_solver_time_s != -1.0)) {
     return Status::Error("--max_solver_time_s: >= 0, or -1 (the config's)");
   }
-  if (FLAGS_max_queued_images < 1) return Status::Error("--max_queued_images must be >= 1");
+  if (FLAGS_max_queued_images < 0) return Status::Error("--max_queued_images must be >= 0");
   if (FLAGS_max_queued_imu < 1) return Status::Error("--max_queued_imu must be >= 1");
   if (!(FLAGS_replay_rate >= 0.0)) return Status::Error("--replay_rate must be >= 0");
   cv::setNumThreads(FLAGS_opencv_threads);
@@ -494,6 +498,8 @@ Status Run() {
   sensors.imu_noise = dataset->calibration().imu.noise;
   std::optional<vio::VioPipeline> pipeline;
   std::unique_ptr<vio::Runtime> runtime;
+  const int max_queued_images =
+      FLAGS_max_queued_images > 0 ? FLAGS_max_queued_images : options->staging.frontend_prediction_lag + 2;
   if (FLAGS_pipeline_threads == 1) {
     StatusOr<vio::VioPipeline> created = vio::VioPipeline::Create(*options, sensors);
     if (!created.ok()) return created.status();
@@ -501,7 +507,7 @@ Status Run() {
   } else {
     vio::RuntimeOptions runtime_options;
     runtime_options.pipeline_threads = 2;
-    runtime_options.max_queued_images = FLAGS_max_queued_images;
+    runtime_options.max_queued_images = max_queued_images;
     runtime_options.max_queued_imu = FLAGS_max_queued_imu;  // the replay waits for room
     StatusOr<std::unique_ptr<vio::Runtime>> created = vio::Runtime::Create(*options, sensors, runtime_options);
     if (!created.ok()) return created.status();
@@ -536,7 +542,7 @@ Status Run() {
     stats = pipeline->stats();
   } else {
     RuntimeConsumer consumer(&*recorder, &latency);
-    if (Status s = consumer.Attach(runtime.get(), FLAGS_max_queued_images); !s.ok()) return s;
+    if (Status s = consumer.Attach(runtime.get(), max_queued_images); !s.ok()) return s;
     if (Status s = runtime->Start(); !s.ok()) return s;
     played = player->Play(&consumer);
     runtime->Stop();

@@ -73,8 +73,9 @@ struct RecoveryOptions {
 };
 
 /// The deepest StagingOptions::frontend_prediction_lag: the bias, extrinsic and td change little over
-/// a few frames; beyond that the prior would age.
-constexpr int kMaxFrontendPredictionLag = 4;
+/// 16 frames (0.8 s at 20 Hz); beyond that the prior would age, and the stage holds every frame
+/// (image included) that runs ahead of the estimator.
+constexpr int kMaxFrontendPredictionLag = 16;
 
 /// How the frontend step of a frame depends on the estimator's steps (vio/backend/frontend_stage.h).
 struct StagingOptions {
