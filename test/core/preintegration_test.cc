@@ -12,7 +12,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
-#include "draw.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/imu.h"
 #include "vio/core/so3.h"
 
@@ -193,7 +193,7 @@ TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
   constexpr int kRealisations = 4000;
   std::mt19937 rng(20170101);
   std::normal_distribution<double> normal;
-  const auto gaussian = [&](double sigma) -> Eigen::Vector3d { return test::DrawVector<3>(normal, rng) * sigma; };
+  const auto gaussian = [&](double sigma) -> Eigen::Vector3d { return vio::DrawVector<3>(normal, rng) * sigma; };
   std::vector<Vector15d> errors;
   errors.reserve(kRealisations);
   for (int r = 0; r < kRealisations; ++r) {

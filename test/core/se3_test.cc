@@ -8,7 +8,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 
 #include "core/numeric_diff.h"
-#include "draw.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/so3.h"
 
 namespace vio {
@@ -32,7 +32,7 @@ class Se3Test : public ::testing::Test {
  protected:
   Eigen::Vector3d RandomAxis() {
     std::normal_distribution<double> normal;
-    return test::DrawVector<3>(normal, rng_).normalized();
+    return vio::DrawVector<3>(normal, rng_).normalized();
   }
   Vector6d RandomTangent(double theta) {
     std::uniform_real_distribution<double> uniform(-2.0, 2.0);

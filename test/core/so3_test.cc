@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/numeric_diff.h"
-#include "draw.h"
+#include "vio/core/draw_vector.h"
 
 namespace vio {
 namespace {
@@ -27,7 +27,7 @@ class So3Test : public ::testing::Test {
  protected:
   Eigen::Vector3d RandomAxis() {
     std::normal_distribution<double> normal;
-    return test::DrawVector<3>(normal, rng_).normalized();
+    return vio::DrawVector<3>(normal, rng_).normalized();
   }
   Eigen::Quaterniond RandomRotation() {
     std::uniform_real_distribution<double> angle(0.0, kPi);

@@ -7,8 +7,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "draw.h"
 #include "synthetic_trajectory.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/so3.h"
 #include "vio/eval/alignment.h"
 #include "vio/eval/association.h"
@@ -122,7 +122,7 @@ TEST(Alignment, NoisyPositionsGiveANearbyTransform) {
   std::mt19937 rng(42);
   std::normal_distribution<double> noise(0.0, 0.01);
   for (io::StampedPose& pose : estimate) {
-    pose.T_w_b = Pose(pose.T_w_b.q(), pose.T_w_b.p() + test::DrawVector<3>(noise, rng));
+    pose.T_w_b = Pose(pose.T_w_b.q(), pose.T_w_b.p() + vio::DrawVector<3>(noise, rng));
   }
   const MatchedTrajectories matched = Pairs(gt, estimate);
   const StatusOr<Similarity> S = AlignTrajectories(matched, AlignmentMode::kSe3);

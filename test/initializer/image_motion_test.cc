@@ -9,7 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "draw.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/parallax.h"
 #include "vio/core/se3.h"
 #include "vio/core/so3.h"
@@ -39,14 +39,14 @@ ViewPair MakeViews(const Pose& T_c1_c2, int num_features, double noise_px, int n
   const Pose T_c2_c1 = T_c1_c2.Inverse();
   double sum_sq = 0.0;
   for (int i = 0; i < num_features; ++i) {
-    const Eigen::Vector2d xy1 = test::DrawVector<2>(uniform, rng);
+    const Eigen::Vector2d xy1 = vio::DrawVector<2>(uniform, rng);
     const Eigen::Vector3d p_c1 = kFloorDepthM * xy1.homogeneous();
     const Eigen::Vector2d xy2 = (T_c2_c1 * p_c1).hnormalized();
     sum_sq += (xy2 - xy1).squaredNorm();
     FeatureObservation a, b;
     a.id = b.id = static_cast<FeatureId>(i);
-    a.normalized = xy1 + test::DrawVector<2>(normal, rng);
-    b.normalized = xy2 + test::DrawVector<2>(normal, rng);
+    a.normalized = xy1 + vio::DrawVector<2>(normal, rng);
+    b.normalized = xy2 + vio::DrawVector<2>(normal, rng);
     if (i < num_outliers) b.normalized.x() += jump(rng) / kFocalPx;
     views.older.features.push_back(a);
     views.newer.features.push_back(b);

@@ -15,8 +15,8 @@
 #include <ceres/manifold.h>
 #include <gtest/gtest.h>
 
-#include "draw.h"
 #include "sim_fixture.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/initializer/gyro_alignment.h"
 #include "vio/initializer/sfm.h"
@@ -106,10 +106,10 @@ TEST(SfmReprojectionFactor, AnalyticJacobiansMatchNumericDifferentiation) {
   for (int trial = 0; trial < 20; ++trial) {
     // Ambient coordinates: the Jacobian holds off the unit sphere too, so q is drawn unnormalized;
     // the point lies in front of the camera.
-    const Eigen::Vector4d q = test::DrawVector<4>(u, rng);
-    const Eigen::Vector3d t = test::DrawVector<3>(u, rng) * 0.3;
-    const Eigen::Vector3d p = test::DrawVector<3>(u, rng) + Eigen::Vector3d(0.0, 0.0, 4.0);
-    const SfmReprojectionFactor factor(test::DrawVector<2>(u, rng) * 0.5, 0.002 + 0.001 * (u(rng) + 1.0));
+    const Eigen::Vector4d q = vio::DrawVector<4>(u, rng);
+    const Eigen::Vector3d t = vio::DrawVector<3>(u, rng) * 0.3;
+    const Eigen::Vector3d p = vio::DrawVector<3>(u, rng) + Eigen::Vector3d(0.0, 0.0, 4.0);
+    const SfmReprojectionFactor factor(vio::DrawVector<2>(u, rng) * 0.5, 0.002 + 0.001 * (u(rng) + 1.0));
     const FactorEvaluation e = Evaluate(factor, q, t, p);
     Eigen::Matrix<double, 2, 4> num_q;
     Eigen::Matrix<double, 2, 3> num_t, num_p;
@@ -149,7 +149,7 @@ TEST(SfmReprojectionFactor, ComposesWithTheSfmQuaternionManifold) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   constexpr double kStep = 1e-6;
   const SfmReprojectionFactor factor(Eigen::Vector2d(0.1, -0.05), 0.002);
-  const Eigen::Vector4d q = test::DrawVector<4>(u, rng).normalized();
+  const Eigen::Vector4d q = vio::DrawVector<4>(u, rng).normalized();
   const Eigen::Vector3d t(0.2, 0.1, -0.1);
   const Eigen::Vector3d p(0.3, -0.4, 3.0);
   const ceres::EigenQuaternionManifold manifold;

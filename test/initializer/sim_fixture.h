@@ -11,7 +11,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "draw.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/so3.h"
 #include "vio/initializer/initializer.h"
 #include "vio/initializer/types.h"
@@ -54,8 +54,8 @@ inline std::vector<CameraKeyframe> TruthKeyframes(const sim::SimulatedSequence& 
     if (!keyframes.empty() && (i % step) != 0) continue;
     if (keyframes.empty()) T_c0_w = frames[i]->T_w_c.Inverse();
     const Pose T_c0_c = T_c0_w * frames[i]->T_w_c;
-    const Eigen::Vector3d dphi = test::DrawVector<3>(normal, rng);
-    const Eigen::Vector3d dp = test::DrawVector<3>(normal, rng);
+    const Eigen::Vector3d dphi = vio::DrawVector<3>(normal, rng);
+    const Eigen::Vector3d dp = vio::DrawVector<3>(normal, rng);
     const bool first = keyframes.empty();
     CameraKeyframe kf;
     kf.t_cam = t;

@@ -10,8 +10,8 @@
 #include <ceres/manifold_test_utils.h>
 #include <gtest/gtest.h>
 
-#include "draw.h"
 #include "sim_fixture.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/initializer/gyro_alignment.h"
@@ -26,7 +26,7 @@ using test::RotationErrorDeg;
 
 GyroRotationMeasurement RandomMeasurement(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  auto vec = [&](double s) -> Eigen::Vector3d { return test::DrawVector<3>(u, rng) * s; };
+  auto vec = [&](double s) -> Eigen::Vector3d { return vio::DrawVector<3>(u, rng) * s; };
   GyroRotationMeasurement m;
   m.delta_q = so3::ExpQuaternion(vec(0.5));
   m.dR_dbg = so3::Exp(vec(0.3)) * -0.1;
@@ -43,9 +43,9 @@ TEST(GyroRotationFactor, AnalyticJacobiansMatchNumericDifferentiation) {
   constexpr double kStep = 1e-6;
   for (int trial = 0; trial < 20; ++trial) {
     const GyroRotationMeasurement m = RandomMeasurement(rng);
-    const Eigen::Quaterniond q = so3::ExpQuaternion(test::DrawVector<3>(u, rng) * 2.0);
+    const Eigen::Quaterniond q = so3::ExpQuaternion(vio::DrawVector<3>(u, rng) * 2.0);
     const double dtd = 0.05 * u(rng);
-    const Eigen::Vector3d bg = m.bg_lin + test::DrawVector<3>(u, rng) * 0.02;
+    const Eigen::Vector3d bg = m.bg_lin + vio::DrawVector<3>(u, rng) * 0.02;
     GyroRotationJacobians J;
     const Eigen::Vector3d r0 = EvaluateGyroRotationResidual(m, q, dtd, bg, &J);
     Eigen::Matrix3d num_rot, num_bg;
@@ -113,7 +113,7 @@ TEST(VisualGyroRotationFactor, TangentJacobiansMatchNumericDifferentiation) {
     const GyroRotationMeasurement m = RandomMeasurement(rng);
     const Eigen::Matrix3d sqrt_info = Eigen::Vector3d(3.0, 2.0, 1.0).asDiagonal();
     const VisualGyroRotationFactor factor(m, sqrt_info);
-    auto random_q = [&]() { return so3::ExpQuaternion(test::DrawVector<3>(u, rng) * 2.0); };
+    auto random_q = [&]() { return so3::ExpQuaternion(vio::DrawVector<3>(u, rng) * 2.0); };
     const Eigen::Quaterniond qi = random_q(), qj = random_q(), qbc = random_q();
     double x[13] = {qi.x(), qi.y(),  qi.z(),  qi.w(),  qj.x(),  qj.y(),       qj.z(),
                     qj.w(), qbc.x(), qbc.y(), qbc.z(), qbc.w(), 0.03 * u(rng)};
@@ -187,7 +187,7 @@ TEST(LinearRotation, RecoversExtrinsicFromExactRotations) {
   const Eigen::Quaterniond q_b_c = so3::ExpQuaternion(Eigen::Vector3d(M_PI, 0.0, 0.0) * 0.999);
   std::vector<Eigen::Quaterniond> qb, qc;
   for (int k = 0; k < 15; ++k) {
-    const Eigen::Quaterniond q_c = so3::ExpQuaternion(test::DrawVector<3>(u, rng) * 0.3);
+    const Eigen::Quaterniond q_c = so3::ExpQuaternion(vio::DrawVector<3>(u, rng) * 0.3);
     qc.push_back(q_c);
     qb.push_back(q_b_c * q_c * q_b_c.conjugate());
   }

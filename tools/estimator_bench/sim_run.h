@@ -20,6 +20,7 @@
 #include <Eigen/Geometry>
 
 #include "vio/backend/estimator.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/sim/simulator.h"
@@ -99,12 +100,7 @@ inline InitEstimate TruthHandoff(const sim::SimulatedSequence& seq, const std::v
     e.keyframes.push_back(KeyframeState{frames[i].t, s.T_w_b, s.v_w_b});
     for (const FeatureObservation& f : frames[i].features) {
       if (e.points_w.count(f.id)) continue;
-      // Drawn z, y, x, each in its own statement: the order of function arguments is unspecified
-      // (x86-64 GCC's right-to-left order is kept; see vio::sim::internal::Random::Normal3).
-      const double nz = normal(rng);
-      const double ny = normal(rng);
-      const Eigen::Vector3d noise(normal(rng), ny, nz);
-      e.points_w[f.id] = seq.landmarks[f.id].p_w + o.point_noise_m * noise;
+      e.points_w[f.id] = seq.landmarks[f.id].p_w + o.point_noise_m * DrawVector<3>(normal, rng);
     }
   }
   return e;

@@ -22,6 +22,7 @@
 #include <glog/logging.h>
 
 #include "sim_run.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
 #include "vio/msckf/msckf.h"
@@ -49,14 +50,10 @@ constexpr double kTdSigma = 0.002;             // s
 constexpr double kTrueTd = 0.03;               // s
 constexpr double kNeesProbability = 0.95;
 
-/// Drawn z, y, x, each in its own statement, here and below: the order of function arguments is
-/// unspecified (x86-64 GCC's right-to-left order is kept, with which the README's figures were made).
+/// Three draws of N(0, sigma^2) from a distribution of their own.
 Eigen::Vector3d Draw(std::mt19937_64* rng, double sigma) {
   std::normal_distribution<double> n(0.0, sigma);
-  const double z = n(*rng);
-  const double y = n(*rng);
-  const double x = n(*rng);
-  return Eigen::Vector3d(x, y, z);
+  return DrawVector<3>(n, *rng);
 }
 
 /// The truth hand-off with errors drawn from its reported covariance.
@@ -84,8 +81,8 @@ InitEstimate DrawHandoff(const sim::SimulatedSequence& seq, const std::vector<Tr
   e.bg_covariance = Eigen::Matrix3d::Identity() * kGyroBiasSigma * kGyroBiasSigma;
   e.ba_covariance = Eigen::Matrix3d::Identity() * kAccelBiasSigma * kAccelBiasSigma;
   const double tilt = kTiltSigmaDeg * M_PI / 180.0;
-  const double tilt_y = tilt * n(rng);
-  const Eigen::Vector3d tilt_error(tilt * n(rng), tilt_y, 0.0);
+  const Eigen::Vector2d tilt_xy = tilt * DrawVector<2>(n, rng);
+  const Eigen::Vector3d tilt_error(tilt_xy.x(), tilt_xy.y(), 0.0);
   const Eigen::Vector3d v_error = Draw(&rng, kVelocitySigma);
   for (KeyframeState& kf : e.keyframes) {
     kf.T_w_b = Pose(so3::ExpQuaternion(tilt_error) * kf.T_w_b.q(), kf.T_w_b.p());

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "core/numeric_diff.h"
-#include "draw.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/imu_buffer.h"
 #include "vio/core/so3.h"
 #include "vio/msckf/interpolation.h"
@@ -27,8 +27,8 @@ constexpr int kRandomStates = 20;
 
 Pose RandomPose(std::mt19937_64* rng, double rotation_scale = 3.0, double translation_scale = 2.0) {
   std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Vector3d phi = test::DrawVector<3>(n, *rng);
-  const Eigen::Vector3d p = test::DrawVector<3>(n, *rng);
+  const Eigen::Vector3d phi = vio::DrawVector<3>(n, *rng);
+  const Eigen::Vector3d p = vio::DrawVector<3>(n, *rng);
   return Pose(so3::ExpQuaternion(phi.normalized() * std::fmod(phi.norm(), rotation_scale)), translation_scale * p);
 }
 
@@ -87,7 +87,7 @@ Eigen::Vector3d PointInView(const Pose& T_w_c, std::mt19937_64* rng) {
   std::uniform_real_distribution<double> u(-0.3, 0.3);
   std::uniform_real_distribution<double> depth(1.0, 6.0);
   const double z = depth(*rng);
-  const double y = u(*rng) * z;  // drawn before x: see test::DrawVector
+  const double y = u(*rng) * z;  // drawn before x: see vio::DrawVector
   const double x = u(*rng) * z;
   return T_w_c * Eigen::Vector3d(x, y, z);
 }
@@ -173,8 +173,8 @@ TEST(MsckfJacobians, InterpolatedMeasurementMatchesNumericForClonesAndTimeOffset
 /// 200 Hz samples over [0, 1] s of a smooth, rotating, accelerating motion.
 ImuBuffer RandomImu(std::mt19937_64* rng) {
   std::normal_distribution<double> n(0.0, 1.0);
-  const Eigen::Vector3d w0 = test::DrawVector<3>(n, *rng);
-  const Eigen::Vector3d a0 = test::DrawVector<3>(n, *rng) + Eigen::Vector3d(0.0, 0.0, 9.81);
+  const Eigen::Vector3d w0 = vio::DrawVector<3>(n, *rng);
+  const Eigen::Vector3d a0 = vio::DrawVector<3>(n, *rng) + Eigen::Vector3d(0.0, 0.0, 9.81);
   ImuBuffer imu;
   for (int k = 0; k <= 200; ++k) {
     const double t = 0.005 * k;
@@ -211,9 +211,9 @@ ImuState RandomState(std::mt19937_64* rng) {
   const Pose T = RandomPose(rng);
   s.q_w_b = T.q();
   s.p_w_b = T.p();
-  s.v_w_b = test::DrawVector<3>(n, *rng);
-  s.bg = 0.01 * test::DrawVector<3>(n, *rng);
-  s.ba = 0.1 * test::DrawVector<3>(n, *rng);
+  s.v_w_b = vio::DrawVector<3>(n, *rng);
+  s.bg = 0.01 * vio::DrawVector<3>(n, *rng);
+  s.ba = 0.1 * vio::DrawVector<3>(n, *rng);
   return s;
 }
 

@@ -11,8 +11,8 @@
 
 #include <gtest/gtest.h>
 
-#include "draw.h"
 #include "msckf_fixture.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/so3.h"
 #include "vio/msckf/msckf.h"
 #include "vio/msckf/zupt.h"
@@ -36,7 +36,7 @@ ImuState Perturbed(const ImuState& x, const Eigen::Matrix<double, kImuDim, 1>& d
 TEST(MsckfZupt, JacobianMatchesNumericDifferentiation) {
   std::mt19937_64 rng(3);
   std::normal_distribution<double> normal(0.0, 1.0);
-  auto random3 = [&](double scale) { return test::DrawVector<3>(normal, rng) * scale; };
+  auto random3 = [&](double scale) -> Eigen::Vector3d { return vio::DrawVector<3>(normal, rng) * scale; };
   for (int trial = 0; trial < 5; ++trial) {
     ImuState x;
     x.q_w_b = so3::ExpQuaternion(random3(1.0));

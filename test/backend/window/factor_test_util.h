@@ -9,9 +9,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "draw.h"
 #include "vio/backend/parameter_blocks.h"
 #include "vio/backend/reprojection_factor_imu_interp.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/imu.h"
 #include "vio/core/preintegration.h"
 #include "vio/core/se3.h"
@@ -21,7 +21,7 @@ namespace vio::test {
 
 inline Eigen::Vector3d RandomVector(std::mt19937& rng, double sigma) {
   std::normal_distribution<double> normal(0.0, sigma);
-  return test::DrawVector<3>(normal, rng);
+  return vio::DrawVector<3>(normal, rng);
 }
 
 inline Pose RandomPose(std::mt19937& rng, double rotation_sigma, double position_sigma) {

@@ -13,13 +13,13 @@
 #include <ceres/rotation.h>
 #include <gtest/gtest.h>
 
-#include "draw.h"
 #include "factor_test_util.h"
 #include "jacobian_check.h"
 #include "small_vio_problem.h"
 #include "vio/backend/linear_prior.h"
 #include "vio/backend/marginalization_factor.h"
 #include "vio/backend/pose_manifold.h"
+#include "vio/core/draw_vector.h"
 #include "vio/core/so3.h"
 
 namespace vio {
@@ -94,10 +94,10 @@ TEST(Marginalization, LinearChainMarginalizedAwayFromOptimumMatchesFullSolve) {
   // Well-conditioned factors (a rotation times singular values in [0.5, 2]): the solves are then
   // accurate to ~1e-13 for any draw, so the 1e-9 bound below measures the prior alone. (With raw
   // random matrices some draws made the chain ill-conditioned: the ones clang and aarch64 GCC made,
-  // before test::DrawVector fixed the order of the draws, left the solve itself 4e-6 and 5e-9 off.)
+  // before vio::DrawVector fixed the order of the draws, left the solve itself 4e-6 and 5e-9 off.)
   std::uniform_real_distribution<double> singular_value(0.5, 2.0);
   auto random_matrix = [&rng, &singular_value]() {
-    const Eigen::Vector3d s = test::DrawVector<3>(singular_value, rng);
+    const Eigen::Vector3d s = vio::DrawVector<3>(singular_value, rng);
     return Eigen::Matrix3d(so3::Exp(RandomVector(rng, 2.0)) * s.asDiagonal());
   };
   std::vector<std::vector<Eigen::Matrix3d>> As;

@@ -9,12 +9,12 @@
 
 #include <ceres/problem.h>
 
-#include "draw.h"
 #include "factor_test_util.h"
 #include "vio/backend/imu_factor.h"
 #include "vio/backend/parameter_blocks.h"
 #include "vio/backend/pose_manifold.h"
 #include "vio/backend/reprojection_factor_imu_interp.h"
+#include "vio/core/draw_vector.h"
 
 namespace vio::test {
 
@@ -139,7 +139,7 @@ class SmallVioProblem {
       for (int n = 0; n < per_keyframe; ++n) {
         Landmark l;
         l.host = host;
-        l.uv_host = test::DrawVector<2>(uv_dist, rng_);
+        l.uv_host = vio::DrawVector<2>(uv_dist, rng_);
         const double depth = depth_dist(rng_);
         l.rho = 1.0 / depth;
         const Eigen::Vector3d p_w = T_w_ch * (Eigen::Vector3d(l.uv_host.homogeneous()) * depth);
@@ -149,7 +149,7 @@ class SmallVioProblem {
           if (p_c.z() < 0.5) continue;
           const Eigen::Vector2d uv = p_c.head<2>() / p_c.z();
           if (uv.cwiseAbs().maxCoeff() > 0.8) continue;
-          l.observations.push_back({k, uv + test::DrawVector<2>(pixel_noise, rng_)});
+          l.observations.push_back({k, uv + vio::DrawVector<2>(pixel_noise, rng_)});
         }
         if (!l.observations.empty()) landmarks_.push_back(l);
       }

@@ -7,6 +7,8 @@
 
 #include <Eigen/Core>
 
+#include "vio/core/draw_vector.h"
+
 namespace vio::sim::internal {
 
 /// SplitMix64 mixing of one 64-bit value; also used to derive independent seeds.
@@ -48,21 +50,12 @@ class Random {
     has_spare_ = true;
     return r * std::cos(2.0 * M_PI * u2);
   }
-  /// Standard normals as a vector, drawn last component first, each draw its own statement: C++
-  /// leaves the order of function arguments unspecified (GCC evaluates them right to left on x86-64,
-  /// left to right on aarch64, and clang left to right), so Vector3d(Normal(), Normal(), Normal())
-  /// gave each platform and compiler other data for one seed. The order kept is x86-64 GCC's, with
-  /// which every figure so far was made.
+  /// Standard normals as a vector, in vio::DrawVector's portable order.
   Eigen::Vector3d Normal3() {
-    const double z = Normal();
-    const double y = Normal();
-    const double x = Normal();
-    return Eigen::Vector3d(x, y, z);
+    return DrawVector<3>([this] { return Normal(); });
   }
   Eigen::Vector2d Normal2() {
-    const double y = Normal();
-    const double x = Normal();
-    return Eigen::Vector2d(x, y);
+    return DrawVector<2>([this] { return Normal(); });
   }
 
  private:
