@@ -117,8 +117,10 @@ struct SlidingWindowEstimator::Impl {
   /// NewestPoseCovariance() of the whole window's problem at the current estimate.
   std::optional<PoseCovariance> WindowPoseCovariance(const std::vector<Landmark*>& selected);
   /// The covariance of the newest pose in `problem` at its current values (see
-  /// EstimatorOptions::pose_covariance); nothing when Ceres finds the problem rank-deficient.
-  std::optional<PoseCovariance> NewestPoseCovariance(ceres::Problem* problem) const;
+  /// EstimatorOptions::pose_covariance), the landmarks `inverse_depths` (the problem's blocks)
+  /// eliminated first; nothing when the problem is rank-deficient (MarginalCovariance).
+  std::optional<PoseCovariance> NewestPoseCovariance(const ceres::Problem& problem,
+                                                     std::vector<double>* inverse_depths) const;
   void ReintegrateIfNeeded();
   /// Removes observations above outlier_threshold_px and landmarks with implausible depth;
   /// returns the number of observations removed.

@@ -8,13 +8,13 @@
 #include <cmath>
 #include <ctime>
 
-#include <ceres/covariance.h>
 #include <ceres/evaluation_callback.h>
 #include <ceres/ordered_groups.h>
 #include <ceres/solver.h>
 
 #include "estimator_impl.h"
 #include "vio/backend/imu_factor.h"
+#include "vio/backend/marginal_covariance.h"
 #include "vio/backend/marginalization_factor.h"
 #include "vio/backend/reprojection_factor_feature_velocity.h"
 #include "vio/backend/reprojection_factor_imu_interp.h"
@@ -217,7 +217,9 @@ SlidingWindowEstimator::Impl::SolveReport SlidingWindowEstimator::Impl::Solve(co
   if (!selected.empty()) o.linear_solver_ordering = EliminationOrdering(&inverse_depths);
   SolveReport report = RunSolver(o, &problem, "ceres");
   for (size_t i = 0; i < selected.size(); ++i) selected[i]->inverse_depth = inverse_depths[i];
-  if (report.usable && opts().pose_covariance) report.newest_pose_covariance = NewestPoseCovariance(&problem);
+  if (report.usable && opts().pose_covariance) {
+    report.newest_pose_covariance = NewestPoseCovariance(problem, &inverse_depths);
+  }
   return report;
 }
 
@@ -298,25 +300,20 @@ std::optional<PoseCovariance> SlidingWindowEstimator::Impl::WindowPoseCovariance
   StateCaptureUpdate capture_update(&captures, &td);
   ceres::Problem problem(CaptureProblemOptions(&capture_update));
   std::vector<double> inverse_depths = AddWindow(&problem, selected, &captures);
-  return NewestPoseCovariance(&problem);
+  return NewestPoseCovariance(problem, &inverse_depths);
 }
 
-std::optional<PoseCovariance> SlidingWindowEstimator::Impl::NewestPoseCovariance(ceres::Problem* problem) const {
-  ceres::Covariance::Options o;
-  // Sparse QR of the whole Jacobian (landmarks included): its rank test refuses a deficient
-  // problem instead of returning a pseudo-inverse.
-  o.algorithm_type = ceres::SPARSE_QR;
-  o.num_threads = opts().num_threads;
-  ceres::Covariance covariance(o);
-  const double* pose = frames.back()->pose.data();
-  if (!covariance.Compute(std::vector<const double*>{pose}, problem)) return std::nullopt;
+std::optional<PoseCovariance> SlidingWindowEstimator::Impl::NewestPoseCovariance(
+    const ceres::Problem& problem, std::vector<double>* inverse_depths) const {
+  std::vector<double*> landmarks;
+  landmarks.reserve(inverse_depths->size());
+  for (double& rho : *inverse_depths) landmarks.push_back(&rho);
+  const std::optional<Eigen::MatrixXd> tangent = MarginalCovariance(problem, frames.back()->pose.data(), landmarks);
+  if (!tangent || tangent->rows() != kPoseTangentSize) return std::nullopt;
   // The pose block's tangent is [dp, dtheta] (PoseManifold); PoseCovariance orders [dtheta, dp].
-  Eigen::Matrix<double, kPoseTangentSize, kPoseTangentSize, Eigen::RowMajor> tangent;
-  if (!covariance.GetCovarianceBlockInTangentSpace(pose, pose, tangent.data())) return std::nullopt;
   Eigen::PermutationMatrix<kPoseTangentSize> to_rotation_first;
   to_rotation_first.indices() << 3, 4, 5, 0, 1, 2;
-  PoseCovariance c = to_rotation_first * tangent * to_rotation_first.transpose();
-  c = 0.5 * (c + c.transpose()).eval();
+  const PoseCovariance c = to_rotation_first * (*tangent) * to_rotation_first.transpose();
   if (!c.allFinite()) return std::nullopt;
   return c;
 }

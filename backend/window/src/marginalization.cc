@@ -7,105 +7,19 @@
 #include <unordered_set>
 #include <utility>
 
-#include <ceres/cost_function.h>
 #include <ceres/manifold.h>
 #include <Eigen/Eigenvalues>
 
+#include "linear_system.h"
 #include "vio/backend/pose_manifold.h"
 
 namespace vio {
 namespace {
 
-using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-
-// One parameter block's columns in the stacked linear system.
-struct Column {
-  double* values = nullptr;
-  bool dropped = false;
-  int tangent_size = 0;
-  int offset = 0;
-};
-
-// Parameter blocks of the residuals, dropped first, each with its tangent columns.
-class ColumnLayout {
- public:
-  void Add(double* values, bool dropped, int tangent_size) {
-    if (index_.count(values) > 0) return;
-    index_[values] = static_cast<int>(columns_.size());
-    columns_.push_back({values, dropped, tangent_size, 0});
-  }
-  void AssignOffsets() {
-    std::stable_partition(columns_.begin(), columns_.end(), [](const Column& c) { return c.dropped; });
-    int offset = 0;
-    for (size_t i = 0; i < columns_.size(); ++i) {
-      index_[columns_[i].values] = static_cast<int>(i);
-      columns_[i].offset = offset;
-      offset += columns_[i].tangent_size;
-      if (columns_[i].dropped) dropped_size_ = offset;
-    }
-    size_ = offset;
-  }
-  const Column* Find(const double* values) const {
-    const auto it = index_.find(values);
-    return it == index_.end() ? nullptr : &columns_[it->second];
-  }
-  const std::vector<Column>& columns() const { return columns_; }
-  int size() const { return size_; }
-  int dropped_size() const { return dropped_size_; }
-
- private:
-  std::vector<Column> columns_;
-  std::unordered_map<const double*, int> index_;
-  int size_ = 0;
-  int dropped_size_ = 0;
-};
-
-struct LinearSystem {
-  Eigen::MatrixXd H;
-  Eigen::VectorXd g;
-};
-
-// Linearizes every residual block into H and g; constant parameter blocks get no columns.
-Status Accumulate(const ceres::Problem& problem, const std::vector<ceres::ResidualBlockId>& residual_blocks,
-                  const ColumnLayout& layout, LinearSystem* system) {
-  system->H = Eigen::MatrixXd::Zero(layout.size(), layout.size());
-  system->g = Eigen::VectorXd::Zero(layout.size());
-  for (size_t r = 0; r < residual_blocks.size(); ++r) {
-    std::vector<double*> parameters;
-    problem.GetParameterBlocksForResidualBlock(residual_blocks[r], &parameters);
-    const int num_residuals = problem.GetCostFunctionForResidualBlock(residual_blocks[r])->num_residuals();
-    std::vector<RowMajorMatrix> jacobians(parameters.size());
-    std::vector<double*> jacobian_ptrs(parameters.size(), nullptr);
-    std::vector<const Column*> columns(parameters.size(), nullptr);
-    for (size_t i = 0; i < parameters.size(); ++i) {
-      columns[i] = layout.Find(parameters[i]);
-      if (columns[i] == nullptr) continue;  // constant block
-      jacobians[i].resize(num_residuals, columns[i]->tangent_size);
-      jacobian_ptrs[i] = jacobians[i].data();
-    }
-    Eigen::VectorXd residual(num_residuals);
-    double cost = 0.0;
-    if (!problem.EvaluateResidualBlock(residual_blocks[r], /*apply_loss_function=*/true, &cost, residual.data(),
-                                       jacobian_ptrs.data()) ||
-        !residual.allFinite()) {
-      return Status::Error("marginalization: residual block " + std::to_string(r) +
-                           " touching a dropped block does not evaluate to a finite value");
-    }
-    for (size_t a = 0; a < parameters.size(); ++a) {
-      if (columns[a] == nullptr) continue;
-      if (!jacobians[a].allFinite()) {
-        return Status::Error("marginalization: residual block " + std::to_string(r) + " has a non-finite Jacobian");
-      }
-      system->g.segment(columns[a]->offset, columns[a]->tangent_size) += jacobians[a].transpose() * residual;
-      for (size_t b = 0; b < parameters.size(); ++b) {
-        if (columns[b] == nullptr) continue;
-        system->H.block(columns[a]->offset, columns[b]->offset, columns[a]->tangent_size, columns[b]->tangent_size) +=
-            jacobians[a].transpose() * jacobians[b];
-      }
-    }
-  }
-  return Status::Ok();
-}
+using backend_internal::Accumulate;
+using backend_internal::Column;
+using backend_internal::ColumnLayout;
+using backend_internal::LinearSystem;
 
 // Eigen-decomposition of a symmetric matrix, keeping eigenvalues above threshold * largest.
 struct TruncatedEigen {
@@ -175,11 +89,13 @@ StatusOr<LinearPrior> Marginalize(const ceres::Problem& problem, const std::vect
   layout.AssignOffsets();
 
   LinearSystem system;
-  if (Status s = Accumulate(problem, residual_blocks, layout, &system); !s.ok()) return s;
+  if (Status s = Accumulate(problem, residual_blocks, layout, &system); !s.ok()) {
+    return Status::Error("marginalization: " + s.message());
+  }
 
   // Jacobi scaling: unit diagonal where there is information.
   const int n = layout.size();
-  const int m = layout.dropped_size();
+  const int m = layout.leading_size();
   const int k = n - m;
   Eigen::VectorXd scale(n);
   for (int i = 0; i < n; ++i) scale[i] = system.H(i, i) > 0.0 ? 1.0 / std::sqrt(system.H(i, i)) : 1.0;
@@ -201,7 +117,7 @@ StatusOr<LinearPrior> Marginalize(const ceres::Problem& problem, const std::vect
 
   std::vector<PriorBlock> blocks;
   for (const Column& c : layout.columns()) {
-    if (c.dropped) continue;
+    if (c.leading) continue;
     PriorBlock b;
     b.values = c.values;
     b.type = kept_types.at(c.values);

@@ -77,8 +77,9 @@ class SmallVioProblem {
     return options;
   }
 
-  /// Adds every block and factor (IMU between consecutive keyframes, one reprojection per observation).
-  void AddToProblem(ceres::Problem* problem) {
+  /// Adds every block and factor (IMU between consecutive keyframes, one reprojection per
+  /// observation, robustified by `reprojection_loss` when given; the problem must not own it).
+  void AddToProblem(ceres::Problem* problem, ceres::LossFunction* reprojection_loss = nullptr) {
     for (int k = 0; k < num_keyframes(); ++k) {
       problem->AddParameterBlock(pose(k), kPoseBlockSize, &pose_manifold_);
       problem->AddParameterBlock(speed_bias(k), kSpeedBiasBlockSize);
@@ -94,7 +95,7 @@ class SmallVioProblem {
         problem->AddResidualBlock(
             new ReprojectionFactorImuInterp(InterpObservation(l.host, l.uv_host), InterpObservation(o.keyframe, o.uv),
                                             kSqrtInformation),
-            nullptr, pose(l.host), pose(o.keyframe), extrinsic(), &l.rho, td());
+            reprojection_loss, pose(l.host), pose(o.keyframe), extrinsic(), &l.rho, td());
       }
     }
   }
