@@ -75,6 +75,10 @@ bool SlidingWindowEstimator::Impl::SecondNewestIsKeyframe() const {
   const FrameState* second = frames[n - 2].get();
   // A frame without features carries only IMU: merging it loses nothing.
   if (second->num_features == 0) return false;
+  // While the frames before have been weak (too few tracked landmarks, e.g. after the frontend
+  // restarted its tracks), every frame with features is kept: merging them would drop the new
+  // tracks' observations before they reach min_observations and a baseline to triangulate.
+  if (weak_frames > 0) return true;
   const estimator_internal::Parallax parallax =
       estimator_internal::FrameParallax(landmarks, second, frames[n - 3].get());
   return parallax.common < opts().keyframe_min_common_features ||

@@ -252,6 +252,30 @@ TEST_F(EstimatorInputTest, FrameWithoutFeaturesAndDroppedFramesAreAbsorbed) {
   EXPECT_LT(std::abs(disturbed.camera0().td - td_true), std::abs(reference.camera0().td - td_true) + 5e-3);
 }
 
+// A second without images (the IMU continuing) after which the frontend restarts its tracks (new
+// feature ids, as FeatureTracker does beyond max_frame_gap_s): the estimator bridges it on the IMU
+// and rebuilds its structure from the new tracks without failing. Until session 14 the motion-only
+// mode merged every new frame into the next before the new tracks reached min_observations, and
+// failed as too_few_tracks four frames after the gap.
+TEST_F(EstimatorInputTest, OneSecondWithoutFramesAndRestartedTracksKeepTracking) {
+  ASSERT_TRUE(options_.estimator.motion_only_non_keyframes);
+  // The circle moves 20 px per frame, which makes every frame a keyframe; the slow flight where
+  // frames are merged (V1_02's fault table) is this parallax threshold out of reach.
+  options_.estimator.keyframe_parallax_px = 1000.0;
+  SetUp();
+  size_t i = StartAt(1.0, ExactCalibration());
+  FeedFrames(i, 20);
+  i += 40;  // frames i-20 .. i-1 (1 s) never come
+  constexpr FeatureId kRestartedIds = 1000000;
+  for (size_t k = i; k < i + 40; ++k) {
+    TrackedFrame frame = data().frames[k];
+    for (FeatureObservation& f : frame.features) f.id += kRestartedIds;
+    const StatusOr<EstimatorFrameOutput> out = Feed(frame);
+    ASSERT_TRUE(out.ok()) << "frame " << k - i << " after the gap: " << out.status().message();
+  }
+  EXPECT_EQ(estimator_->status(), EstimatorStatus::kTracking);
+}
+
 TEST_F(EstimatorInputTest, FrameAheadOfTheImuIsUnavailableAndChangesNothing) {
   const size_t i = StartAt(1.0);
   // The IMU reaches only just past the hand-off: a frame 1 s later has to wait for its IMU.

@@ -88,8 +88,8 @@ struct EstimatorFrameOutput {
   /// (never empty once an estimate exists).
   std::vector<CameraEstimate> cameras;
   /// Covariance of T_w_b (see PoseCovariance for the convention): the filter's at every frame; the
-  /// sliding window's only with EstimatorOptions::pose_covariance (a ceres::Covariance of the
-  /// solved window per frame, conditional on the window's oldest position and yaw).
+  /// sliding window's only with EstimatorOptions::pose_covariance (the solved window's, per frame,
+  /// conditional on the window's oldest position and yaw).
   std::optional<PoseCovariance> pose_covariance;
   MarginalizationKind marginalization = MarginalizationKind::kNone;
   int num_landmarks = 0;         ///< landmarks in the optimization

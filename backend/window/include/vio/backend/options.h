@@ -44,7 +44,8 @@ struct EstimatorOptions {
   /// (1.3 m/s, walls at ~3 m) that makes every frame a keyframe and the window spans 0.5 s, and
   /// 20 px halves the ATE and the calibration errors.
   double keyframe_parallax_px = 20.0;
-  /// ... or when it shares fewer than this many features with the third-newest.
+  /// ... or when it shares fewer than this many features with the third-newest, or while the
+  /// frames before it are weak (fewer than min_tracked_landmarks, see below).
   int keyframe_min_common_features = 20;
   /// When the second-newest state is not a keyframe, it is marginalized before the solve (its
   /// observations dropped, its IMU interval merged into the newest's) and only the newest state
@@ -99,10 +100,10 @@ struct EstimatorOptions {
   int num_threads = 1;
   /// After each solve, the covariance of the newest pose (EstimatorFrameOutput::pose_covariance,
   /// [dtheta, dp] as vio/core/estimator_interface.h defines it) from the solved window problem,
-  /// marginalization prior included (ceres::Covariance, sparse QR). It is conditional on the
-  /// window's gauge: the oldest state's position and yaw, which the window holds fixed, so it
-  /// does not grow with the drift accumulated before the window. Costs processor time at every
-  /// frame (README, "Embedding"); the estimate itself does not change.
+  /// marginalization prior included (vio::MarginalCovariance, the landmarks eliminated first). It
+  /// is conditional on the window's gauge: the oldest state's position and yaw, which the window
+  /// holds fixed, so it does not grow with the drift accumulated before the window. Costs
+  /// processor time at every frame (README, "Embedding"); the estimate itself does not change.
   bool pose_covariance = false;
   /// Preintegrations are re-integrated when a bias moves this far from their linearization point.
   double reintegrate_gyro_bias_change = 1e-2;   ///< rad/s
