@@ -44,6 +44,8 @@ Status Accumulate(const ceres::Problem& problem, const std::vector<ceres::Residu
   std::vector<double*> jacobian_ptrs;
   std::vector<const Column*> columns;
   std::vector<int> local_offsets;
+  Eigen::VectorXd residual, Jtr;
+  Eigen::MatrixXd J, JtJ;
   for (size_t r = 0; r < residual_blocks.size(); ++r) {
     problem.GetParameterBlocksForResidualBlock(residual_blocks[r], &parameters);
     const int num_residuals = problem.GetCostFunctionForResidualBlock(residual_blocks[r])->num_residuals();
@@ -60,7 +62,7 @@ Status Accumulate(const ceres::Problem& problem, const std::vector<ceres::Residu
       local_offsets[i] = width;
       width += columns[i]->tangent_size;
     }
-    Eigen::VectorXd residual(num_residuals);
+    residual.resize(num_residuals);
     double cost = 0.0;
     if (!problem.EvaluateResidualBlock(residual_blocks[r], /*apply_loss_function=*/true, &cost, residual.data(),
                                        jacobian_ptrs.data()) ||
@@ -69,7 +71,7 @@ Status Accumulate(const ceres::Problem& problem, const std::vector<ceres::Residu
     }
     // The block's Jacobian side by side, so that J^T J and J^T r are one product each (rather than
     // one small product per pair of parameter blocks), then scattered into H and g.
-    Eigen::MatrixXd J(num_residuals, width);
+    J.resize(num_residuals, width);
     for (size_t i = 0; i < parameters.size(); ++i) {
       if (columns[i] == nullptr) continue;
       if (!jacobians[i].allFinite()) {
@@ -77,9 +79,7 @@ Status Accumulate(const ceres::Problem& problem, const std::vector<ceres::Residu
       }
       J.middleCols(local_offsets[i], columns[i]->tangent_size) = jacobians[i];
     }
-    Eigen::MatrixXd JtJ(width, width);
     JtJ.noalias() = J.transpose() * J;
-    Eigen::VectorXd Jtr(width);
     Jtr.noalias() = J.transpose() * residual;
     for (size_t a = 0; a < parameters.size(); ++a) {
       if (columns[a] == nullptr) continue;

@@ -38,9 +38,11 @@ std::optional<Eigen::MatrixXd> MarginalCovariance(const ceres::Problem& problem,
   const int m = layout.leading_size();
   const int k = layout.size() - m;
   const Eigen::VectorXd d = system.H.topLeftCorner(m, m).diagonal();
-  Eigen::MatrixXd off_diagonal = system.H.topLeftCorner(m, m);
-  off_diagonal.diagonal().setZero();
-  if (m > 0 && (!(d.minCoeff() > 0.0) || off_diagonal.cwiseAbs().maxCoeff() != 0.0)) return std::nullopt;
+  if (m > 0 && !(d.minCoeff() > 0.0)) return std::nullopt;
+  // H is symmetric by construction: one triangle tells whether two eliminated blocks are coupled.
+  for (int j = 0; j + 1 < m; ++j) {
+    if (system.H.col(j).segment(j + 1, m - j - 1).cwiseAbs().maxCoeff() != 0.0) return std::nullopt;
+  }
   const Eigen::MatrixXd W = d.cwiseSqrt().cwiseInverse().asDiagonal() * system.H.topRightCorner(m, k);
   Eigen::MatrixXd S = system.H.bottomRightCorner(k, k);
   S.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose(), -1.0);

@@ -2,8 +2,6 @@
 // Random vectors that reproduce on every compiler and platform, for the simulator, the benchmarks
 // and the tests alike.
 
-#include <utility>
-
 #include <Eigen/Core>
 
 namespace vio {
