@@ -1,7 +1,7 @@
 # EuRoC-like sequence whose simulated IMU is as rough as the real EuRoC MAV's: as
 # configs/sim/euroc_room_realistic.yaml (EuRoC cam0, a Vicon-like room, realistic images), with an
 # IMU error model fitted to the real V1_01 IMU's residuals (real IMU minus the groundtruth spline's
-# ideal IMU, vio_sim --imu_residuals on the --imu_from hybrid): rotor vibration as narrow-band noise
+# ideal IMU, vio_sim --imu_residuals on the --imu_from --fuse_imu=false hybrid): rotor vibration as narrow-band noise
 # per axis and a bias instability, on top of the ADIS16448 datasheet white noise and random walk.
 #   vio_sim --scenario configs/sim/euroc_room_real_imu_model.yaml --out /tmp/v101_imu_model
 # Fitted (tools/sim/fit_imu_error_model.py) on statistics the 20 Hz groundtruth's spline cannot
@@ -14,7 +14,7 @@ trajectory:
   type: groundtruth
   groundtruth:
     path: ../../../shared/data/euroc_groundtruth/V1_01_easy.txt
-    knot_spacing_s: 0.1      # --imu_from replaces it by the groundtruth's pose interval
+    knot_spacing_s: 0.1      # --imu_from replaces it by the IMU's interval (fused motion; vio/sim/recorded_imu.h)
 
 imu:
   initial_gyro_bias: [-0.0023, 0.0249, 0.0817]   # close to V1_01's

@@ -12,7 +12,7 @@ trajectory:
   type: groundtruth
   groundtruth:
     path: ../../../shared/data/euroc_groundtruth/V1_01_easy.txt
-    knot_spacing_s: 0.1      # --imu_from replaces it by the groundtruth's pose interval
+    knot_spacing_s: 0.1      # --imu_from replaces it by the IMU's interval (fused motion; vio/sim/recorded_imu.h)
 
 imu:
   initial_gyro_bias: [-0.0023, 0.0249, 0.0817]   # close to V1_01's

@@ -82,6 +82,7 @@ TEST(SimImuErrorModelTest, PresetMatchesTheRealV101ResidualsWithin30Percent) {
   const ImuResidualOptions options;
   HybridImuOptions hybrid;
   hybrid.imu_path = V101Dir() + "/imu0/data.csv";
+  hybrid.fuse_imu = false;  // the residuals are against the groundtruth, which the fused motion follows
   Scenario real_scenario = EurocRoomScenario(V101Groundtruth(), 0.0, 1);
   real_scenario.features.landmarks_per_m2 = 5.0;
   const std::vector<Stat> real = Compared(Measure(SimulateHybrid(real_scenario, hybrid, nullptr)), options);

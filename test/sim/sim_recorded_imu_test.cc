@@ -1,7 +1,8 @@
-// Hybrid sequences (SimulateHybrid, vio_sim --imu_from): the real EuRoC V1_02 IMU paired with images
-// rendered along its groundtruth. The rendered camera motion must agree with the given gyro, the
-// true td must be the commanded one, and an IMU that does not belong to the groundtruth or does not
-// cover the span must give a clear error.
+// Hybrid sequences (SimulateHybrid, vio_sim --imu_from): the real EuRoC V1_02 (and V1_01) IMU paired
+// with images rendered along its groundtruth fused with it. The rendered camera motion must agree
+// with the given gyro and accelerometer on the IMU's clock, pass through the groundtruth, the true td
+// must be the commanded one, and an IMU that does not belong to the groundtruth or does not cover the
+// span must give a clear error.
 
 #include <algorithm>
 #include <cstddef>
@@ -65,7 +66,8 @@ TEST(SimRecordedImuTest, RenderedCameraMotionAgreesWithTheRealGyro) {
   // piece gives 2.3 ms where the whole 39 s give 1.0 ms.
   const StatusOr<SimulatedSequence> seq = SimulateHybrid(V102Scenario(38.9), ImuFrom(V102Imu()), &report);
   ASSERT_TRUE(seq.ok()) << seq.status().message();
-  EXPECT_NEAR(report.knot_spacing_s, 0.025, 1e-6);  // gt0 is at 40 Hz
+  EXPECT_TRUE(report.fused);
+  EXPECT_NEAR(report.knot_spacing_s, 0.005, 1e-6);  // the IMU's interval (gt0 is at 40 Hz)
   // The issue measured the groundtruth's stamps about 1.0 ms late against the gyro.
   EXPECT_GT(report.groundtruth_delay_s, 0.5e-3);
   EXPECT_LT(report.groundtruth_delay_s, 1.5e-3);
@@ -104,10 +106,13 @@ TEST(SimRecordedImuTest, RenderedCameraMotionAgreesWithTheRealGyro) {
   EXPECT_GT(Median(errors_td_off_deg), 2.0 * Median(errors_deg));
 }
 
-TEST(SimRecordedImuTest, DenseKnotsAreWhatMakesTheMotionAgree) {
+TEST(SimRecordedImuTest, DenseKnotsAreWhatMakesTheGroundtruthAgree) {
   VIO_SKIP_WITHOUT_SHARED_DATA();
   HybridReport dense;
-  ASSERT_TRUE(SimulateHybrid(V102Scenario(12.0), ImuFrom(V102Imu()), &dense).ok());
+  HybridImuOptions groundtruth_only = ImuFrom(V102Imu());
+  groundtruth_only.fuse_imu = false;
+  ASSERT_TRUE(SimulateHybrid(V102Scenario(12.0), groundtruth_only, &dense).ok());
+  EXPECT_NEAR(dense.knot_spacing_s, 0.025, 1e-6);  // gt0 is at 40 Hz
   // The default 0.1 s knots on the same groundtruth and IMU, with the measured clock offset.
   SplineFitOptions sparse;
   sparse.duration_s = 12.0;
@@ -119,6 +124,50 @@ TEST(SimRecordedImuTest, DenseKnotsAreWhatMakesTheMotionAgree) {
   const GyroAgreement coarse =
       MeasureGyroAgreement(*trajectory, origin_ns - SecondsToNs(dense.groundtruth_delay_s), imu, 0.2);
   EXPECT_GT(coarse.median_deg, 1.5 * dense.agreement.median_deg);
+}
+
+TEST(SimRecordedImuTest, FusedMotionAgreesWithTheRealAccelerometer) {
+  VIO_SKIP_WITHOUT_SHARED_DATA();
+  HybridReport fused, groundtruth;
+  ASSERT_TRUE(SimulateHybrid(V102Scenario(12.0), ImuFrom(V102Imu()), &fused).ok());
+  HybridImuOptions groundtruth_only = ImuFrom(V102Imu());
+  groundtruth_only.fuse_imu = false;
+  ASSERT_TRUE(SimulateHybrid(V102Scenario(12.0), groundtruth_only, &groundtruth).ok());
+  // Velocity change over 20 ms against the integrated accelerometer: 1.2 against 5.1 mm/s here.
+  EXPECT_GT(fused.accel_agreement.windows, 500);
+  EXPECT_LT(fused.accel_agreement.median_m_s, 0.5 * groundtruth.accel_agreement.median_m_s);
+  EXPECT_LT(fused.agreement.median_deg, groundtruth.agreement.median_deg);
+}
+
+// EuRoC's IMU steps have a median of 4.99994 ms against a mean of 5 ms: knots at the median would drift
+// 1.7 ms from the samples over V1_01 and render the rotation about 1 ms early on average.
+TEST(SimRecordedImuTest, FusedMotionStaysOnTheImuClockAndOnTheGroundtruth) {
+  VIO_SKIP_WITHOUT_SHARED_DATA();
+  const std::string dir = test::SharedDataDir() + "/euroc_micro/mav0";
+  Scenario scenario = EurocRoomScenario(dir + "/state_groundtruth_estimate0/data.csv", 0.0, 1);
+  scenario.features.landmarks_per_m2 = 5.0;  // only the motion is checked
+  HybridReport report;
+  const StatusOr<SimulatedSequence> seq = SimulateHybrid(scenario, ImuFrom(dir + "/imu0/data.csv"), &report);
+  ASSERT_TRUE(seq.ok()) << seq.status().message();
+  RecordedImu imu;
+  imu.records = io::ReadImuCsv(dir + "/imu0/data.csv").value();
+  imu.biases = io::ReadGroundTruthCsv(dir + "/state_groundtruth_estimate0/data.csv").value();
+  const StatusOr<double> offset = EstimateGroundtruthDelay(*seq->trajectory, seq->time_origin_ns, imu, 0.2, 0.02);
+  ASSERT_TRUE(offset.ok()) << offset.status().message();
+  EXPECT_LT(std::abs(*offset), 0.2e-3);
+
+  // Through every groundtruth position (moved onto the IMU clock) away from the ends.
+  const io::Trajectory groundtruth = io::ReadTrajectory(dir + "/state_groundtruth_estimate0/data.csv").value();
+  double worst_m = 0.0;
+  int checked = 0;
+  for (const io::StampedPose& p : groundtruth) {
+    const double t = NsToSeconds(p.t_ns - SecondsToNs(report.groundtruth_delay_s) - seq->time_origin_ns);
+    if (t < seq->trajectory->t_begin() + 0.5 || t > seq->trajectory->t_end() - 0.5) continue;
+    worst_m = std::max(worst_m, (seq->trajectory->T_w_b(t).p() - p.T_w_b.p()).norm());
+    ++checked;
+  }
+  EXPECT_GT(checked, 2500);
+  EXPECT_LT(worst_m, 1e-3);
 }
 
 TEST(SimRecordedImuTest, ShortOrForeignImuIsAClearError) {

@@ -49,12 +49,14 @@ base_config() {
     *) echo configs/euroc_mono.yaml ;;
   esac
 }
+# shellcheck source=tools/real_imu/needs_render.sh
+source tools/real_imu/needs_render.sh
 for name in $sequences; do
   [[ ${TABLE_ONLY:-0} == 1 ]] && break
   root=$sequences_dir/$name
-  if [[ ! -f $root/mav0/truth.yaml ]]; then
+  if needs_render "$root"; then
     echo "$(date -u +%H:%M:%S) rendering $name into $root" >&2
-    rm -rf "$root.partial"
+    rm -rf "$root.partial" "$root"
     # shellcheck disable=SC2046
     nice -n 5 "$build/tools/sim/vio_sim" --scenario configs/sim/euroc_room_realistic.yaml $(sim_args "$name") \
       --td_ms 0 --seed 1 --out "$root.partial" > "$sequences_dir/render_$name.log" 2>&1 ||

@@ -67,6 +67,8 @@ struct Row {
   double compute_ms = 0.0;
   double sfm_ms = 0, gyro_ms = 0, joint_ms = 0, linear_ms = 0, refine_ms = 0;
   double rot_err_deg = NAN, trans_err_m = NAN, td_err_ms = NAN, scale_err_pct = NAN, gravity_err_deg = NAN;
+  /// Estimated over true distance between the first and the last keyframe (scale_err_pct is |this - 1|).
+  double scale_ratio = NAN;
   /// Bias errors at the hand-off keyframe (the newest); NaN when the groundtruth carries no biases.
   double bg_err_rad_s = NAN, ba_err_m_s2 = NAN;
   /// The initializer's own standard deviations at hand-off (largest axis; log only).
@@ -183,7 +185,8 @@ Row RunOnce(const vio::io::EurocDataset& data, const TrackedSequence& tracked, c
   const auto* g1 = Nearest(data.groundtruth(), e.keyframes.back().t_cam + true_td);
   if (g0 != nullptr && g1 != nullptr && (g1->p_w_b - g0->p_w_b).norm() > 0.0) {
     const double est = (e.keyframes.back().T_w_b.p() - e.keyframes.front().T_w_b.p()).norm();
-    row.scale_err_pct = std::abs(est / (g1->p_w_b - g0->p_w_b).norm() - 1.0) * 100.0;
+    row.scale_ratio = est / (g1->p_w_b - g0->p_w_b).norm();
+    row.scale_err_pct = std::abs(row.scale_ratio - 1.0) * 100.0;
     const Eigen::Vector3d up_est = e.keyframes.front().T_w_b.q().conjugate() * Eigen::Vector3d::UnitZ();
     const Eigen::Vector3d up_true = g0->q_w_b.conjugate() * Eigen::Vector3d::UnitZ();
     row.gravity_err_deg = std::atan2(up_est.cross(up_true).norm(), up_est.dot(up_true)) * 180.0 / M_PI;
@@ -302,7 +305,7 @@ int main(int argc, char** argv) {
   std::ofstream csv(FLAGS_out + "/runs.csv");
   csv << "dataset,shift_ms,start_s,success,reason,data_s,compute_ms,sfm_ms,gyro_ms,joint_ms,linear_ms,refine_ms,"
          "rot_err_deg,trans_err_m,td_err_ms,scale_err_pct,gravity_err_deg,bg_err_rad_s,ba_err_m_s2,attempts,"
-         "keyframes,rot_sigma_deg,td_sigma_ms,trans_sigma_m,gravity_sigma_deg\n";
+         "keyframes,rot_sigma_deg,td_sigma_ms,trans_sigma_m,gravity_sigma_deg,scale_ratio\n";
   std::map<double, std::vector<const Row*>> by_shift;
   std::vector<const Row*> all;
   for (const Row& r : rows) {
@@ -311,7 +314,7 @@ int main(int argc, char** argv) {
         << r.linear_ms << ',' << r.refine_ms << ',' << r.rot_err_deg << ',' << r.trans_err_m << ',' << r.td_err_ms
         << ',' << r.scale_err_pct << ',' << r.gravity_err_deg << ',' << r.bg_err_rad_s << ',' << r.ba_err_m_s2 << ','
         << r.attempts << ',' << r.keyframes << ',' << r.rot_sigma_deg << ',' << r.td_sigma_ms << ',' << r.trans_sigma_m
-        << ',' << r.gravity_sigma_deg << '\n';
+        << ',' << r.gravity_sigma_deg << ',' << r.scale_ratio << '\n';
     by_shift[r.shift_ms].push_back(&r);
     all.push_back(&r);
   }

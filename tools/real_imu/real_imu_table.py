@@ -23,6 +23,7 @@ from run_summary import get  # noqa: E402
 
 SPEED_M_S = 0.1
 TURN_RAD_S = math.radians(10.0)
+BASELINE_S = 0.1
 
 
 def first_image_s(root):
@@ -39,19 +40,28 @@ def quat_angle(a, b):
 
 
 def motion_start(root):
-    """Seconds after the first image at which the groundtruth first moves or turns."""
+    """Seconds after the first image at which the groundtruth first moves or turns, judged over
+    BASELINE_S: a groundtruth fused with the IMU (vio_sim --imu_from) holds its vibration, whose
+    sample-to-sample rates exceed the thresholds while the platform stands still."""
     t0 = first_image_s(root)
-    prev = None
+    ref = None
     with open(os.path.join(root, "mav0", "state_groundtruth_estimate0", "data.csv")) as f:
         for line in f:
             if not line.strip() or line.startswith("#"):
                 continue
             v = [float(x) for x in line.split(",")]
-            t, q, vel = v[0] * 1e-9, v[4:8], v[8:11]
-            turning = prev is not None and quat_angle(q, prev[1]) / max(t - prev[0], 1e-9) > TURN_RAD_S
-            if t >= t0 and (math.sqrt(sum(x * x for x in vel)) > SPEED_M_S or turning):
-                return max(0.0, t - t0)
-            prev = (t, q)
+            t, p, q = v[0] * 1e-9, v[1:4], v[4:8]
+            if ref is None:
+                ref = (t, p, q)
+                continue
+            dt = t - ref[0]
+            if dt < BASELINE_S:
+                continue
+            speed = math.dist(p, ref[1]) / dt
+            turning = quat_angle(q, ref[2]) / dt > TURN_RAD_S
+            if t >= t0 and (speed > SPEED_M_S or turning):
+                return max(0.0, ref[0] - t0)
+            ref = (t, p, q)
     return 0.0
 
 

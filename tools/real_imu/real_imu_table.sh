@@ -64,11 +64,13 @@ sim_args() {
   esac
 }
 
+# shellcheck source=tools/real_imu/needs_render.sh
+source tools/real_imu/needs_render.sh
 for name in $sequences; do
   root=$sequences_dir/$name
-  [[ -f $root/mav0/truth.yaml ]] && continue
+  needs_render "$root" || continue
   echo "$(date -u +%H:%M:%S) rendering $name into $root" >&2
-  rm -rf "$root.partial"
+  rm -rf "$root.partial" "$root"
   # shellcheck disable=SC2046
   nice -n 5 "$build/tools/sim/vio_sim" --scenario "$scenario" $(sim_args "$name") --td_ms 0 --seed 1 \
     --out "$root.partial" > "$sequences_dir/render_$name.log" 2>&1 ||

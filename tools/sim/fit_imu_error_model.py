@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fits the IMU error model of a vio_sim scenario (imu.vibration, imu.bias_instability) to a real IMU.
 
-The real residuals come from `vio_sim --imu_from IMU --imu_residuals` (real IMU minus the groundtruth
+The real residuals come from `vio_sim --imu_from IMU --fuse_imu=false --imu_residuals` (real IMU minus the groundtruth
 spline's ideal IMU); the model's from `vio_sim --imu_residuals` on the scenario along the same
 groundtruth. Only statistics the spline cannot distort are fitted: vibration mode m's per-axis std
 to band m of the bands from 5 Hz up (per axis), the bias instability's std to the open-loop error
@@ -66,7 +66,7 @@ def main():
     p.add_argument("--iterations", type=int, default=4)
     a = p.parse_args()
 
-    real = residuals(a.vio_sim, a.scenario, a.groundtruth, ["--imu_from", a.imu])
+    real = residuals(a.vio_sim, a.scenario, a.groundtruth, ["--imu_from", a.imu, "--fuse_imu=false"])
     for it in range(a.iterations):
         text = open(a.scenario).read()
         imu = yaml.safe_load(text)["imu"]

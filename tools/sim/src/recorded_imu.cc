@@ -4,6 +4,7 @@
 #include <cmath>
 #include <utility>
 
+#include "vio/core/imu.h"
 #include "vio/core/so3.h"
 #include "vio/core/stats.h"
 #include "vio/io/trajectory.h"
@@ -12,6 +13,13 @@ namespace vio::sim {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
+
+/// Samples per window of window_s at the recording's mean rate, at least one (the recording has two or more).
+size_t SamplesPerWindow(const RecordedImu& imu, double window_s) {
+  const std::vector<io::ImuRecord>& r = imu.records;
+  const double period = NsToSeconds(r.back().t_ns - r.front().t_ns) / static_cast<double>(r.size() - 1);
+  return static_cast<size_t>(std::max(1L, std::lround(window_s / period)));
+}
 
 /// Rotation integrated from the bias-corrected gyro over consecutive windows of the recording.
 struct GyroWindows {
@@ -23,8 +31,7 @@ GyroWindows IntegrateGyroWindows(const RecordedImu& imu, double window_s) {
   GyroWindows w;
   const std::vector<io::ImuRecord>& r = imu.records;
   if (r.size() < 2) return w;
-  const double period = NsToSeconds(r.back().t_ns - r.front().t_ns) / static_cast<double>(r.size() - 1);
-  const size_t n = static_cast<size_t>(std::max(1L, std::lround(window_s / period)));
+  const size_t n = SamplesPerWindow(imu, window_s);
   for (size_t i = 0; i + n < r.size(); i += n) {
     Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
     for (size_t k = i; k < i + n; ++k) {
@@ -58,14 +65,16 @@ double Rms(const std::vector<double>& values) {
   return values.empty() ? 0.0 : std::sqrt(sum / static_cast<double>(values.size()));
 }
 
-GyroAgreement Summarize(const std::vector<double>& errors) {
-  GyroAgreement a;
-  a.windows = static_cast<int>(errors.size());
-  if (errors.empty()) return a;
-  a.median_deg = Median(errors) * kRadToDeg;
-  a.max_deg = *std::max_element(errors.begin(), errors.end()) * kRadToDeg;
-  a.rms_deg = Rms(errors) * kRadToDeg;
-  return a;
+/// Windows, median, max and RMS of per-window errors.
+struct Summary {
+  int windows = 0;
+  double median = 0.0, max = 0.0, rms = 0.0;
+};
+
+Summary Summarize(const std::vector<double>& errors) {
+  if (errors.empty()) return {};
+  return {static_cast<int>(errors.size()), Median(errors), *std::max_element(errors.begin(), errors.end()),
+          Rms(errors)};
 }
 
 double MedianInterval(const io::Trajectory& poses) {
@@ -82,19 +91,60 @@ std::vector<io::GroundTruthRecord> ReadBiases(const std::string& groundtruth_pat
   return std::move(rows).value();
 }
 
+/// The spline's duration: the requested one, or (0) to the end of the IMU less the delay search range
+/// and a sample when it ends first (the spline itself stops at the poses' end).
+double SplineDuration(const io::Trajectory& poses, const SplineFitOptions& spline, double requested_s,
+                      const RecordedImu& imu, const HybridImuOptions& options, double imu_rate_hz) {
+  if (requested_s != 0.0) return requested_s;
+  const TimestampNs t0_ns = poses.front().t_ns + SecondsToNs(std::max(spline.start_s, spline.knot_spacing_s));
+  const double imu_left = NsToSeconds(imu.records.back().t_ns - t0_ns) - options.max_delay_s - 1.0 / imu_rate_hz;
+  return imu_left > 0.0 ? imu_left : 0.0;
+}
+
 }  // namespace
 
 Status HybridImuOptions::Validate() const {
   if (imu_path.empty()) return Status::Error("imu_from: an IMU file is required");
   if (!(window_s > 0.0) || !std::isfinite(window_s)) return Status::Error("imu_from: window_s must be > 0");
   if (!(max_delay_s > 0.0) || !std::isfinite(max_delay_s)) return Status::Error("imu_from: max_delay_s must be > 0");
+  if (!(accel_window_s > 0.0) || !std::isfinite(accel_window_s))
+    return Status::Error("imu_from: accel_window_s must be > 0");
   if (!(max_median_error_deg > 0.0)) return Status::Error("imu_from: max_median_error_deg must be > 0");
-  return Status::Ok();
+  return fusion.Validate();
 }
 
 GyroAgreement MeasureGyroAgreement(const Trajectory& trajectory, TimestampNs origin_ns, const RecordedImu& imu,
                                    double window_s) {
-  return Summarize(WindowErrors(trajectory, origin_ns, IntegrateGyroWindows(imu, window_s)));
+  const Summary s = Summarize(WindowErrors(trajectory, origin_ns, IntegrateGyroWindows(imu, window_s)));
+  return {s.windows, s.median * kRadToDeg, s.max * kRadToDeg, s.rms * kRadToDeg};
+}
+
+AccelAgreement MeasureAccelAgreement(const Trajectory& trajectory, TimestampNs origin_ns, const RecordedImu& imu,
+                                     double window_s) {
+  const std::vector<io::ImuRecord>& r = imu.records;
+  if (r.size() < 2) return {};
+  auto t_of = [origin_ns](TimestampNs t_ns) { return NsToSeconds(t_ns - origin_ns); };
+  auto world_accel = [&](size_t k) {
+    Eigen::Vector3d bg, ba;
+    imu.BiasesAt(r[k].t_ns, &bg, &ba);
+    return Eigen::Vector3d(trajectory.T_w_b(t_of(r[k].t_ns)).q() * (r[k].accel - ba) + GravityWorld());
+  };
+  const size_t n = SamplesPerWindow(imu, window_s);
+  std::vector<double> errors;
+  for (size_t i = 0; i + n < r.size(); i += n) {
+    const double t0 = t_of(r[i].t_ns), t1 = t_of(r[i + n].t_ns);
+    if (t0 < trajectory.t_begin() || t1 > trajectory.t_end()) continue;
+    Eigen::Vector3d dv = Eigen::Vector3d::Zero();
+    Eigen::Vector3d a = world_accel(i);
+    for (size_t k = i; k < i + n; ++k) {
+      const Eigen::Vector3d next = world_accel(k + 1);
+      dv += 0.5 * (a + next) * NsToSeconds(r[k + 1].t_ns - r[k].t_ns);
+      a = next;
+    }
+    errors.push_back((trajectory.Evaluate(t1).v_w_b - trajectory.Evaluate(t0).v_w_b - dv).norm());
+  }
+  const Summary s = Summarize(errors);
+  return {s.windows, s.median, s.max, s.rms};
 }
 
 StatusOr<double> EstimateGroundtruthDelay(const Trajectory& trajectory, TimestampNs groundtruth_origin_ns,
@@ -143,42 +193,60 @@ StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOpt
   recorded.biases = ReadBiases(groundtruth_path);
   if (recorded.records.size() < 2) return Status::Error(options.imu_path + ": fewer than 2 samples");
 
+  // The clock offset and the check that the IMU flew this groundtruth, on the groundtruth's spline.
   SplineFitOptions& spline = scenario.trajectory.spline;
+  const double requested_duration_s = spline.duration_s;
   spline.knot_spacing_s = MedianInterval(*poses);
-  if (spline.duration_s == 0.0) {
-    // To the end of the IMU, less the delay search range and a sample, when it ends first (the
-    // spline itself stops at the groundtruth's end).
-    const TimestampNs t0_ns = poses->front().t_ns + SecondsToNs(std::max(spline.start_s, spline.knot_spacing_s));
-    const double imu_left =
-        NsToSeconds(recorded.records.back().t_ns - t0_ns) - options.max_delay_s - 1.0 / scenario.imu.rate_hz;
-    if (imu_left > 0.0) spline.duration_s = imu_left;
-  }
+  spline.duration_s = SplineDuration(*poses, spline, requested_duration_s, recorded, options, scenario.imu.rate_hz);
   TimestampNs groundtruth_origin_ns = 0;
   StatusOr<std::unique_ptr<Trajectory>> fitted = FitSplineTrajectory(*poses, spline, &groundtruth_origin_ns);
   if (!fitted.ok()) return Status::Error(groundtruth_path + ": " + fitted.status().message());
   std::shared_ptr<const Trajectory> trajectory(std::move(fitted).value());
-
   StatusOr<double> delay =
       EstimateGroundtruthDelay(*trajectory, groundtruth_origin_ns, recorded, options.window_s, options.max_delay_s);
   if (!delay.ok())
     return Status::Error(options.imu_path + " with " + groundtruth_path + ": " + delay.status().message());
+  const GyroAgreement groundtruth_agreement =
+      MeasureGyroAgreement(*trajectory, groundtruth_origin_ns - SecondsToNs(*delay), recorded, options.window_s);
+  if (!(groundtruth_agreement.median_deg <= options.max_median_error_deg)) {
+    return Status::Error(
+        options.imu_path + " with " + groundtruth_path + ": the gyro disagrees with the groundtruth's " +
+        "rotation by " + std::to_string(groundtruth_agreement.median_deg) + " deg median over " +
+        std::to_string(options.window_s) + " s windows (limit " + std::to_string(options.max_median_error_deg) +
+        "): is the IMU the one recorded along this groundtruth?");
+  }
+
+  if (options.fuse_imu) {
+    StatusOr<io::Trajectory> fused = FuseGroundtruthWithImu(*poses, recorded, *delay, options.fusion);
+    if (!fused.ok())
+      return Status::Error(options.imu_path + " with " + groundtruth_path + ": " + fused.status().message());
+    // The mean interval, not the median: EuRoC's IMU steps are 5 ms +- 0.13 us, their median
+    // 4.99994 ms, and knots that much too dense drift 1.7 ms from the samples over V1_01.
+    spline.knot_spacing_s =
+        NsToSeconds(fused->back().t_ns - fused->front().t_ns) / static_cast<double>(fused->size() - 1);
+    spline.duration_s = SplineDuration(*fused, spline, requested_duration_s, recorded, options, scenario.imu.rate_hz);
+    fitted = FitSplineTrajectory(*fused, spline, &groundtruth_origin_ns);
+    if (!fitted.ok()) return Status::Error(groundtruth_path + " fused with the IMU: " + fitted.status().message());
+    trajectory = std::move(fitted).value();
+    // The fused motion ends with the IMU: a requested span it does not reach is an error, not a
+    // shorter sequence.
+    if (requested_duration_s > 0.0 && trajectory->t_end() < requested_duration_s - 1e-3) {
+      return Status::Error(options.imu_path + ": the IMU covers only " + std::to_string(trajectory->t_end()) +
+                           " s of the requested " + std::to_string(requested_duration_s) + " s");
+    }
+  }
   scenario.time_origin_ns = groundtruth_origin_ns - SecondsToNs(*delay);
   StatusOr<SimulatedSequence> sequence = SimulateFeatures(scenario, trajectory, &recorded);
   if (!sequence.ok()) return Status::Error(options.imu_path + ": " + sequence.status().message());
 
-  const GyroAgreement agreement =
-      MeasureGyroAgreement(*sequence->trajectory, sequence->time_origin_ns, recorded, options.window_s);
-  if (!(agreement.median_deg <= options.max_median_error_deg)) {
-    return Status::Error(options.imu_path + " with " + groundtruth_path +
-                         ": the gyro disagrees with the groundtruth's " + "rotation by " +
-                         std::to_string(agreement.median_deg) + " deg median over " + std::to_string(options.window_s) +
-                         " s windows (limit " + std::to_string(options.max_median_error_deg) +
-                         "): is the IMU the one recorded along this groundtruth?");
-  }
   if (report != nullptr) {
+    report->fused = options.fuse_imu;
     report->knot_spacing_s = spline.knot_spacing_s;
     report->groundtruth_delay_s = *delay;
-    report->agreement = agreement;
+    report->agreement =
+        MeasureGyroAgreement(*sequence->trajectory, sequence->time_origin_ns, recorded, options.window_s);
+    report->accel_agreement =
+        MeasureAccelAgreement(*sequence->trajectory, sequence->time_origin_ns, recorded, options.accel_window_s);
     report->imu_samples = static_cast<int>(sequence->imu.size());
   }
   return sequence;

@@ -44,8 +44,11 @@ DEFINE_bool(imu_residuals, false,
             "axis, open-loop integration error over 0.1 and 1 s, variance per frequency band.");
 DEFINE_string(imu_from, "",
               "Hybrid sequence: a real EuRoC imu0/data.csv recorded along the groundtruth --trajectory replaces "
-              "the simulated IMU over the rendered span (knots at the groundtruth's interval, its biases as "
-              "the truth, everything written on the IMU's clock; see vio/sim/recorded_imu.h).");
+              "the simulated IMU over the rendered span (the motion fused with it between the groundtruth's poses, "
+              "its biases as the truth, everything written on the IMU's clock; see vio/sim/recorded_imu.h).");
+DEFINE_bool(fuse_imu, true,
+            "With --imu_from: render along the groundtruth fused with the IMU (vio/sim/groundtruth_fusion.h); "
+            "false: along the groundtruth's own spline (knots at its interval), which --imu_residuals needs.");
 
 namespace {
 
@@ -79,8 +82,15 @@ vio::Status ApplyOverrides(vio::sim::Scenario* scenario) {
   if (IsSet("knot_spacing_s")) {
     if (t.type != TrajectoryType::kGroundTruth)
       return vio::Status::Error("--knot_spacing_s: only for groundtruth trajectories");
-    if (IsSet("imu_from")) return vio::Status::Error("--knot_spacing_s: --imu_from sets it from the groundtruth");
+    if (IsSet("imu_from"))
+      return vio::Status::Error("--knot_spacing_s: --imu_from sets it from the groundtruth's and the IMU's rates");
     t.spline.knot_spacing_s = FLAGS_knot_spacing_s;
+  }
+  if (IsSet("fuse_imu") && !IsSet("imu_from")) return vio::Status::Error("--fuse_imu: only with --imu_from");
+  if (FLAGS_imu_residuals && IsSet("imu_from") && FLAGS_fuse_imu) {
+    return vio::Status::Error(
+        "--imu_residuals with --imu_from measures the IMU against the groundtruth, which the fused motion "
+        "follows: add --fuse_imu=false");
   }
   if (IsSet("td_ms")) scenario->cameras.at(0).calibration.td = FLAGS_td_ms * 1e-3;
   if (IsSet("seed")) scenario->seed = FLAGS_seed;
@@ -92,13 +102,16 @@ vio::StatusOr<vio::sim::SimulatedSequence> Simulate(const vio::sim::Scenario& sc
   if (FLAGS_imu_from.empty()) return vio::sim::SimulateFeatures(scenario);
   vio::sim::HybridImuOptions options;
   options.imu_path = FLAGS_imu_from;
+  options.fuse_imu = FLAGS_fuse_imu;
   vio::StatusOr<vio::sim::SimulatedSequence> sequence = vio::sim::SimulateHybrid(scenario, options, hybrid);
   if (sequence.ok()) {
     LOG(INFO) << "real IMU from " << FLAGS_imu_from << ": " << hybrid->imu_samples << " samples, knots every "
               << hybrid->knot_spacing_s << " s, groundtruth stamps " << 1e3 * hybrid->groundtruth_delay_s
               << " ms late on the IMU clock (corrected), gyro vs rendered rotation over " << hybrid->agreement.windows
               << " windows: median " << hybrid->agreement.median_deg << " deg, max " << hybrid->agreement.max_deg
-              << " deg";
+              << " deg; accelerometer vs rendered velocity change: median " << hybrid->accel_agreement.median_m_s
+              << " m/s, max " << hybrid->accel_agreement.max_m_s << " m/s"
+              << (hybrid->fused ? " (motion fused with the IMU)" : " (groundtruth spline alone)");
   }
   return sequence;
 }
@@ -108,16 +121,21 @@ vio::Status WriteHybridReport(const std::string& out, const std::string& groundt
                               const vio::sim::HybridReport& hybrid) {
   const std::string path = (std::filesystem::path(out) / "mav0" / "imu_from.yaml").string();
   std::ofstream f(path);
-  f << "# Hybrid sequence (vio_sim --imu_from): real IMU, images rendered along the groundtruth spline.\n"
+  f << "# Hybrid sequence (vio_sim --imu_from): real IMU, images rendered along the groundtruth\n"
+       "# (fused_with_imu: fused with the IMU between its poses, vio/sim/groundtruth_fusion.h).\n"
        "# Every stamp is on the IMU's clock: groundtruth stamps were moved by -groundtruth_delay_ms, so\n"
        "# truth.yaml's td is the true one.\n";
   f << "imu_file: \"" << std::filesystem::absolute(FLAGS_imu_from).string() << "\"\n";
   f << "groundtruth_file: \"" << std::filesystem::absolute(groundtruth_path).string() << "\"\n";
+  f << "fused_with_imu: " << (hybrid.fused ? "true" : "false") << "\n";
   f << "knot_spacing_s: " << hybrid.knot_spacing_s << "\n";
   f << "groundtruth_delay_ms: " << 1e3 * hybrid.groundtruth_delay_s << "\n";
   f << "imu_samples: " << hybrid.imu_samples << "\n";
   f << "gyro_agreement: {windows: " << hybrid.agreement.windows << ", median_deg: " << hybrid.agreement.median_deg
     << ", max_deg: " << hybrid.agreement.max_deg << ", rms_deg: " << hybrid.agreement.rms_deg << "}\n";
+  f << "accel_agreement: {windows: " << hybrid.accel_agreement.windows
+    << ", median_m_s: " << hybrid.accel_agreement.median_m_s << ", max_m_s: " << hybrid.accel_agreement.max_m_s
+    << ", rms_m_s: " << hybrid.accel_agreement.rms_m_s << "}\n";
   if (!f) return vio::Status::Error(path + ": cannot write");
   return vio::Status::Ok();
 }
