@@ -7,6 +7,7 @@
 # Renders (once; kept in SEQUENCES_DIR) with configs/sim/euroc_room_realistic.yaml (image noise,
 # blur, exposure changes), true td = 0:
 #   V1_01_real  whole V1_01: vio_sim --imu_from euroc_micro/mav0/imu0 along its vicon2gt groundtruth
+#               fused with that IMU (vio/sim/groundtruth_fusion.h; the same for V1_02_real)
 #   V1_01_sim   the same motion (knots 0.05 s) with the simulated IMU (ADIS16448 white noise + walk)
 #   V1_02_real  39 s of V1_02: --imu_from kimera_online_alignment/mav0/imu0 along gt0 (40 Hz)
 #   V1_02_sim   the same motion (knots 0.025 s) with the simulated IMU
@@ -21,9 +22,9 @@
 # (tools/init_bench/bench_table.py).
 #
 # A run's success needs the extrinsic translation within MAX_TRANS_ERR_M: 0.1 m, not vio_init_bench's
-# 0.05 m, because on these hybrids the camera position the data supports is about 5 cm from the
-# rendered T_b_c (issue 12: this project and OpenVINS agree with each other within 1 cm there), so
-# only rotation, td, scale and gravity are judged as usual.
+# 0.05 m, set when the hybrids were rendered along the groundtruth alone and the camera position the
+# data supported lay about 5 cm from the rendered T_b_c (on the fused hybrids vio_run lands within
+# 1 cm, the initializer's median within 2.3 cm); kept so that the success rates compare.
 #
 # With OV_PEER_DIR (the OpenVINS peer harness, ../shared/peers/openvins) and OV_WORK (its build), also
 # OpenVINS at shift 0 on every sequence (run.sh variant A: the true extrinsic and intrinsics as prior,
