@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <string>
 #include <utility>
 
 #include "vio/core/imu.h"
@@ -99,6 +101,29 @@ double SplineDuration(const io::Trajectory& poses, const SplineFitOptions& splin
   const TimestampNs t0_ns = poses.front().t_ns + SecondsToNs(std::max(spline.start_s, spline.knot_spacing_s));
   const double imu_left = NsToSeconds(imu.records.back().t_ns - t0_ns) - options.max_delay_s - 1.0 / imu_rate_hz;
   return imu_left > 0.0 ? imu_left : 0.0;
+}
+
+/// The groundtruth fused with the IMU, splined at the IMU's mean interval (not the median: EuRoC's
+/// IMU steps are 5 ms +- 0.13 us, their median 4.99994 ms, and knots that much too dense drift 1.7 ms
+/// from the samples over V1_01). Leaves `spline` and `*origin_ns` as FitSplineTrajectory does.
+StatusOr<std::shared_ptr<const Trajectory>> FusedSpline(const io::Trajectory& poses, const RecordedImu& imu,
+                                                        double delay_s, const HybridImuOptions& options,
+                                                        double requested_duration_s, double imu_rate_hz,
+                                                        SplineFitOptions* spline, TimestampNs* origin_ns) {
+  StatusOr<io::Trajectory> fused = FuseGroundtruthWithImu(poses, imu, delay_s, options.fusion);
+  if (!fused.ok()) return fused.status();
+  spline->knot_spacing_s =
+      NsToSeconds(fused->back().t_ns - fused->front().t_ns) / static_cast<double>(fused->size() - 1);
+  spline->duration_s = SplineDuration(*fused, *spline, requested_duration_s, imu, options, imu_rate_hz);
+  StatusOr<std::unique_ptr<Trajectory>> fitted = FitSplineTrajectory(*fused, *spline, origin_ns);
+  if (!fitted.ok()) return Status::Error("the motion fused with the IMU: " + fitted.status().message());
+  // The fused motion ends with the IMU: a requested span it does not reach is an error, not a
+  // shorter sequence.
+  if (requested_duration_s > 0.0 && (*fitted)->t_end() < requested_duration_s - 1e-3) {
+    return Status::Error("the IMU covers only " + std::to_string((*fitted)->t_end()) + " s of the requested " +
+                         std::to_string(requested_duration_s) + " s");
+  }
+  return std::shared_ptr<const Trajectory>(std::move(fitted).value());
 }
 
 }  // namespace
@@ -217,23 +242,11 @@ StatusOr<SimulatedSequence> SimulateHybrid(Scenario scenario, const HybridImuOpt
   }
 
   if (options.fuse_imu) {
-    StatusOr<io::Trajectory> fused = FuseGroundtruthWithImu(*poses, recorded, *delay, options.fusion);
+    StatusOr<std::shared_ptr<const Trajectory>> fused = FusedSpline(
+        *poses, recorded, *delay, options, requested_duration_s, scenario.imu.rate_hz, &spline, &groundtruth_origin_ns);
     if (!fused.ok())
       return Status::Error(options.imu_path + " with " + groundtruth_path + ": " + fused.status().message());
-    // The mean interval, not the median: EuRoC's IMU steps are 5 ms +- 0.13 us, their median
-    // 4.99994 ms, and knots that much too dense drift 1.7 ms from the samples over V1_01.
-    spline.knot_spacing_s =
-        NsToSeconds(fused->back().t_ns - fused->front().t_ns) / static_cast<double>(fused->size() - 1);
-    spline.duration_s = SplineDuration(*fused, spline, requested_duration_s, recorded, options, scenario.imu.rate_hz);
-    fitted = FitSplineTrajectory(*fused, spline, &groundtruth_origin_ns);
-    if (!fitted.ok()) return Status::Error(groundtruth_path + " fused with the IMU: " + fitted.status().message());
-    trajectory = std::move(fitted).value();
-    // The fused motion ends with the IMU: a requested span it does not reach is an error, not a
-    // shorter sequence.
-    if (requested_duration_s > 0.0 && trajectory->t_end() < requested_duration_s - 1e-3) {
-      return Status::Error(options.imu_path + ": the IMU covers only " + std::to_string(trajectory->t_end()) +
-                           " s of the requested " + std::to_string(requested_duration_s) + " s");
-    }
+    trajectory = std::move(fused).value();
   }
   scenario.time_origin_ns = groundtruth_origin_ns - SecondsToNs(*delay);
   StatusOr<SimulatedSequence> sequence = SimulateFeatures(scenario, trajectory, &recorded);
