@@ -32,37 +32,20 @@ missing_png duplicate_rows out_of_order_rows truncated_lines cam_jitter saturate
 at_s=${AT_S:-}
 max_seconds=${MAX_SECONDS:-0}
 keep_runs=${KEEP_RUNS:-0}
-data=../shared/data
-v102_gt=$data/kimera_online_alignment/mav0/gt0/data.csv
 mkdir -p "$sequences_dir" "$out/runs"
 
-sim_args() {
-  case $1 in
-    V1_02_sim) echo "--trajectory $v102_gt --duration_s 38.9 --knot_spacing_s 0.025" ;;
-    V1_02_real) echo "--trajectory $v102_gt --duration_s 38.9 --imu_from $data/kimera_online_alignment/mav0/imu0/data.csv" ;;
-    *) echo "unknown sequence '$1'" >&2; return 1 ;;
-  esac
-}
 base_config() {
   case $1 in
     *_real) echo configs/euroc_mono_real_imu.yaml ;;
     *) echo configs/euroc_mono.yaml ;;
   esac
 }
-# shellcheck source=tools/real_imu/needs_render.sh
-source tools/real_imu/needs_render.sh
+# shellcheck source=tools/real_imu/sequences.sh
+source tools/real_imu/sequences.sh
 for name in $sequences; do
   [[ ${TABLE_ONLY:-0} == 1 ]] && break
   root=$sequences_dir/$name
-  if needs_render "$root"; then
-    echo "$(date -u +%H:%M:%S) rendering $name into $root" >&2
-    rm -rf "$root.partial" "$root"
-    # shellcheck disable=SC2046
-    nice -n 5 "$build/tools/sim/vio_sim" --scenario configs/sim/euroc_room_realistic.yaml $(sim_args "$name") \
-      --td_ms 0 --seed 1 --out "$root.partial" > "$sequences_dir/render_$name.log" 2>&1 ||
-      { echo "render of $name failed, see $sequences_dir/render_$name.log" >&2; exit 1; }
-    mv "$root.partial" "$root"
-  fi
+  ensure_rendered "$build" "$sequences_dir" "$name"
   config=$(base_config "$name")
   for fault in clean $faults; do
     dir=$out/runs/${name}_$fault

@@ -4,13 +4,9 @@
 #
 #   tools/real_imu/real_imu_table.sh [BUILD_DIR] [OUT_DIR]
 #
-# Renders (once; kept in SEQUENCES_DIR) with configs/sim/euroc_room_realistic.yaml (image noise,
-# blur, exposure changes), true td = 0:
-#   V1_01_real  whole V1_01: vio_sim --imu_from euroc_micro/mav0/imu0 along its vicon2gt groundtruth
-#               fused with that IMU (vio/sim/groundtruth_fusion.h; the same for V1_02_real)
-#   V1_01_sim   the same motion (knots 0.05 s) with the simulated IMU (ADIS16448 white noise + walk)
-#   V1_02_real  39 s of V1_02: --imu_from kimera_online_alignment/mav0/imu0 along gt0 (40 Hz)
-#   V1_02_sim   the same motion (knots 0.025 s) with the simulated IMU
+# Renders (once; kept in SEQUENCES_DIR) the sequences tools/real_imu/sequences.sh defines: V1_01
+# (whole) and V1_02 (39 s) with the real IMU (V1_0x_real, the motion fused with it) and with the
+# simulated one (V1_0x_sim).
 # A real-IMU hybrid is written on the IMU's clock (vio/sim/recorded_imu.h: the groundtruth is ~1.0 ms
 # late against the gyro and is moved onto the IMU clock), so truth.yaml's td is the true one.
 # Then, one job at a time under `nice`: vio_run at camera-stamp shifts SHIFTS_MS with no prior on
@@ -48,35 +44,12 @@ config=${CONFIG:-configs/euroc_mono.yaml}
 keep_runs=${KEEP_RUNS:-0}
 skip_init_bench=${SKIP_INIT_BENCH:-0}
 max_trans_err=${MAX_TRANS_ERR_M:-0.1}
-data=../shared/data
-scenario=configs/sim/euroc_room_realistic.yaml
 mkdir -p "$sequences_dir" "$out/runs" "$out/init"
 
-# vio_sim arguments of a sequence name.
-sim_args() {
-  local v101_gt=$data/euroc_micro/mav0/state_groundtruth_estimate0/data.csv
-  local v102_gt=$data/kimera_online_alignment/mav0/gt0/data.csv
-  case $1 in
-    V1_01_real) echo "--trajectory $v101_gt --imu_from $data/euroc_micro/mav0/imu0/data.csv" ;;
-    V1_01_sim) echo "--trajectory $v101_gt --knot_spacing_s 0.05" ;;
-    V1_02_real) echo "--trajectory $v102_gt --duration_s 38.9 --imu_from $data/kimera_online_alignment/mav0/imu0/data.csv" ;;
-    V1_02_sim) echo "--trajectory $v102_gt --duration_s 38.9 --knot_spacing_s 0.025" ;;
-    *) echo "unknown sequence '$1'" >&2; return 1 ;;
-  esac
-}
-
-# shellcheck source=tools/real_imu/needs_render.sh
-source tools/real_imu/needs_render.sh
+# shellcheck source=tools/real_imu/sequences.sh
+source tools/real_imu/sequences.sh
 for name in $sequences; do
-  root=$sequences_dir/$name
-  needs_render "$root" || continue
-  echo "$(date -u +%H:%M:%S) rendering $name into $root" >&2
-  rm -rf "$root.partial" "$root"
-  # shellcheck disable=SC2046
-  nice -n 5 "$build/tools/sim/vio_sim" --scenario "$scenario" $(sim_args "$name") --td_ms 0 --seed 1 \
-    --out "$root.partial" > "$sequences_dir/render_$name.log" 2>&1 ||
-    { echo "render of $name failed, see $sequences_dir/render_$name.log" >&2; exit 1; }
-  mv "$root.partial" "$root"
+  ensure_rendered "$build" "$sequences_dir" "$name"
 done
 
 for name in $sequences; do
